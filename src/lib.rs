@@ -8,6 +8,13 @@ pub mod config;
 pub mod error;
 pub mod sim;
 
+// The C boundaries (FMI 2.0 / 3.0 and the native accpot_* API) over `sim`.
+#[cfg(feature = "capi")]
+pub mod capi;
+mod ffi;
+/// cbindgen:ignore
+pub mod fmi;
+
 pub use config::{Config, Dof, Formulation, MotionMode, SectionShape};
 pub use error::{Error, ErrorKind, Result};
 pub use sim::{Inputs, Outputs, Simulation};
