@@ -20,8 +20,12 @@ fn main() {
     if args.len() < 2 {
         fail("usage: reference_csv STOP STEP [name=value ...] [--input FILE]");
     }
-    let stop: f64 = args[0].parse().unwrap_or_else(|_| fail("STOP must be a number"));
-    let step: f64 = args[1].parse().unwrap_or_else(|_| fail("STEP must be a number"));
+    let stop: f64 = args[0]
+        .parse()
+        .unwrap_or_else(|_| fail("STOP must be a number"));
+    let step: f64 = args[1]
+        .parse()
+        .unwrap_or_else(|_| fail("STEP must be a number"));
     let table = Table::get();
     let mut config = Config::default();
     let mut input_rows: Vec<(f64, Vec<(usize, f64)>)> = Vec::new();
@@ -29,7 +33,8 @@ fn main() {
     while let Some(a) = it.next() {
         if a == "--input" {
             let file = it.next().unwrap_or_else(|| fail("--input needs a file"));
-            let text = std::fs::read_to_string(file).unwrap_or_else(|e| fail(&format!("{file}: {e}")));
+            let text =
+                std::fs::read_to_string(file).unwrap_or_else(|e| fail(&format!("{file}: {e}")));
             let mut lines = text.lines();
             let header: Vec<&str> = lines.next().unwrap_or_default().split(',').collect();
             let vars: Vec<usize> = header[1..]
@@ -43,27 +48,46 @@ fn main() {
                 })
                 .collect();
             for l in lines.filter(|l| !l.trim().is_empty()) {
-                let x: Vec<f64> = l.split(',').map(|s| s.trim().parse().unwrap_or_else(|_| fail(l))).collect();
-                input_rows.push((x[0], vars.iter().copied().zip(x[1..].iter().copied()).collect()));
+                let x: Vec<f64> = l
+                    .split(',')
+                    .map(|s| s.trim().parse().unwrap_or_else(|_| fail(l)))
+                    .collect();
+                input_rows.push((
+                    x[0],
+                    vars.iter().copied().zip(x[1..].iter().copied()).collect(),
+                ));
             }
             continue;
         }
-        let (name, value) = a.split_once('=').unwrap_or_else(|| fail(&format!("{a}: expected name=value")));
-        let v = table.by_name(name).unwrap_or_else(|| fail(&format!("unknown variable {name}")));
-        let Binding::Param(p) = v.binding else { fail(&format!("{name} is not a parameter")) };
+        let (name, value) = a
+            .split_once('=')
+            .unwrap_or_else(|| fail(&format!("{a}: expected name=value")));
+        let v = table
+            .by_name(name)
+            .unwrap_or_else(|| fail(&format!("unknown variable {name}")));
+        let Binding::Param(p) = v.binding else {
+            fail(&format!("{name} is not a parameter"))
+        };
         let val = match v.kind {
             Kind::Real => Value::Real(value.parse().unwrap_or_else(|_| fail(value))),
             Kind::Integer => Value::Integer(value.parse().unwrap_or_else(|_| fail(value))),
             Kind::Boolean => Value::Boolean(value == "true" || value == "1"),
             Kind::String => Value::String(value.to_string()),
             Kind::Enumeration(e) => Value::Integer(
-                e.value_of(value).or_else(|| value.parse().ok()).unwrap_or_else(|| fail(value)),
+                e.value_of(value)
+                    .or_else(|| value.parse().ok())
+                    .unwrap_or_else(|| fail(value)),
             ),
         };
-        p.set(&mut config, name, val).unwrap_or_else(|e| fail(&e.to_string()));
+        p.set(&mut config, name, val)
+            .unwrap_or_else(|e| fail(&e.to_string()));
     }
     let mut sim = Simulation::new(config).unwrap_or_else(|e| fail(&e.to_string()));
-    let outputs: Vec<_> = table.variables.iter().filter(|v| matches!(v.binding, Binding::Output(_))).collect();
+    let outputs: Vec<_> = table
+        .variables
+        .iter()
+        .filter(|v| matches!(v.binding, Binding::Output(_)))
+        .collect();
     let names: Vec<&str> = outputs.iter().map(|v| v.name.as_str()).collect();
     println!("time,{}", names.join(","));
     let n = (stop / step).round() as usize;
@@ -75,7 +99,8 @@ fn main() {
                     f.set(inputs, x);
                 }
             }
-            sim.set_inputs(*inputs).unwrap_or_else(|e| fail(&e.to_string()));
+            sim.set_inputs(*inputs)
+                .unwrap_or_else(|e| fail(&e.to_string()));
         }
     };
     // As a master does: inputs of t_{k-1} are set, then the step to t_k, then the outputs.

@@ -16,7 +16,9 @@ fn main() {
         }
     };
     let path = dir.join("modelDescription.xml");
-    if let Err(e) = std::fs::create_dir_all(&dir).and_then(|_| std::fs::write(&path, model_description(version))) {
+    if let Err(e) = std::fs::create_dir_all(&dir)
+        .and_then(|_| std::fs::write(&path, model_description(version)))
+    {
         eprintln!("cannot write {}: {e}", path.display());
         std::process::exit(1);
     }

@@ -138,7 +138,10 @@ fn invalid(m: impl Into<String>) -> Fail {
 }
 
 /// Run `f` on the handle: NULL check, panic boundary, last-error bookkeeping.
-unsafe fn with(sim: *mut AccpotSim, f: impl FnOnce(&mut AccpotSim) -> std::result::Result<(), Fail>) -> AccpotStatus {
+unsafe fn with(
+    sim: *mut AccpotSim,
+    f: impl FnOnce(&mut AccpotSim) -> std::result::Result<(), Fail>,
+) -> AccpotStatus {
     if sim.is_null() {
         return AccpotStatus::AccpotInvalidArgument;
     }
@@ -159,7 +162,10 @@ unsafe fn with(sim: *mut AccpotSim, f: impl FnOnce(&mut AccpotSim) -> std::resul
         }
         Err(p) => {
             s.poisoned = true;
-            s.set_error(&format!("internal error (panic caught): {}", ffi::panic_message(&*p)));
+            s.set_error(&format!(
+                "internal error (panic caught): {}",
+                ffi::panic_message(&*p)
+            ));
             AccpotStatus::AccpotInternal
         }
     }
@@ -171,27 +177,43 @@ impl AccpotSim {
     }
 
     fn running(&mut self) -> std::result::Result<&mut Simulation, Fail> {
-        self.sim
-            .as_mut()
-            .ok_or_else(|| Fail(AccpotStatus::AccpotCallOrder, "call accpot_init first".into()))
+        self.sim.as_mut().ok_or_else(|| {
+            Fail(
+                AccpotStatus::AccpotCallOrder,
+                "call accpot_init first".into(),
+            )
+        })
     }
 
     fn set(&mut self, name: &str, value: Value) -> std::result::Result<(), Fail> {
         if self.sim.is_some() {
-            return Err(Fail(AccpotStatus::AccpotCallOrder, "parameters can only be set before accpot_init".into()));
+            return Err(Fail(
+                AccpotStatus::AccpotCallOrder,
+                "parameters can only be set before accpot_init".into(),
+            ));
         }
-        let v = Table::get().by_name(name).ok_or_else(|| invalid(format!("unknown parameter `{name}`")))?;
+        let v = Table::get()
+            .by_name(name)
+            .ok_or_else(|| invalid(format!("unknown parameter `{name}`")))?;
         let Binding::Param(p) = v.binding else {
             return Err(invalid(format!("`{name}` is not a parameter")));
         };
         let value = match (v.kind, value) {
             (Kind::Real, Value::Real(x)) => Value::Real(x),
-            (Kind::Integer, Value::Real(x)) if x.fract() == 0.0 && x.abs() < 1e15 => Value::Integer(x as i64),
-            (Kind::Enumeration(_), Value::Real(x)) if x.fract() == 0.0 && x.abs() < 1e15 => Value::Integer(x as i64),
+            (Kind::Integer, Value::Real(x)) if x.fract() == 0.0 && x.abs() < 1e15 => {
+                Value::Integer(x as i64)
+            }
+            (Kind::Enumeration(_), Value::Real(x)) if x.fract() == 0.0 && x.abs() < 1e15 => {
+                Value::Integer(x as i64)
+            }
             (Kind::Boolean, Value::Real(x)) if x == 0.0 || x == 1.0 => Value::Boolean(x == 1.0),
             (Kind::Enumeration(e), Value::String(s)) => Value::Integer(enum_value(e, name, &s)?),
             (Kind::String, Value::String(s)) => Value::String(s),
-            (k, val) => return Err(invalid(format!("`{name}` is of type {k:?} and cannot take {val:?}"))),
+            (k, val) => {
+                return Err(invalid(format!(
+                    "`{name}` is of type {k:?} and cannot take {val:?}"
+                )));
+            }
         };
         p.set(&mut self.config, name, value)?;
         Ok(())
@@ -199,8 +221,12 @@ impl AccpotSim {
 }
 
 fn enum_value(e: EnumType, name: &str, s: &str) -> std::result::Result<i64, Fail> {
-    e.value_of(s)
-        .ok_or_else(|| invalid(format!("`{name}` = {s:?} is not one of {}", e.items().join(", "))))
+    e.value_of(s).ok_or_else(|| {
+        invalid(format!(
+            "`{name}` = {s:?} is not one of {}",
+            e.items().join(", ")
+        ))
+    })
 }
 
 /// A new simulation handle with the default parameters (the paper's forced heave of the
@@ -231,7 +257,11 @@ pub unsafe extern "C" fn accpot_free(sim: *mut AccpotSim) {
 /// booleans (0/1) and enumerations (item values from 1) are given as doubles. Before
 /// `accpot_init` only; ranges are checked by `accpot_init`.
 #[unsafe(no_mangle)]
-pub unsafe extern "C" fn accpot_set_parameter(sim: *mut AccpotSim, name: *const c_char, value: f64) -> AccpotStatus {
+pub unsafe extern "C" fn accpot_set_parameter(
+    sim: *mut AccpotSim,
+    name: *const c_char,
+    value: f64,
+) -> AccpotStatus {
     unsafe {
         with(sim, |s| {
             let n = ffi::string(name, "name")?;
@@ -243,7 +273,11 @@ pub unsafe extern "C" fn accpot_set_parameter(sim: *mut AccpotSim, name: *const 
 /// Set a string parameter (`section.offsets_file`, relative to the working directory) or an
 /// enumeration by item name (`section.shape` = `"box"`). Before `accpot_init` only.
 #[unsafe(no_mangle)]
-pub unsafe extern "C" fn accpot_set_parameter_string(sim: *mut AccpotSim, name: *const c_char, value: *const c_char) -> AccpotStatus {
+pub unsafe extern "C" fn accpot_set_parameter_string(
+    sim: *mut AccpotSim,
+    name: *const c_char,
+    value: *const c_char,
+) -> AccpotStatus {
     unsafe {
         with(sim, |s| {
             let n = ffi::string(name, "name")?;
@@ -259,7 +293,10 @@ pub unsafe extern "C" fn accpot_init(sim: *mut AccpotSim) -> AccpotStatus {
     unsafe {
         with(sim, |s| {
             if s.sim.is_some() {
-                return Err(Fail(AccpotStatus::AccpotCallOrder, "accpot_init was already called".into()));
+                return Err(Fail(
+                    AccpotStatus::AccpotCallOrder,
+                    "accpot_init was already called".into(),
+                ));
             }
             s.sim = Some(Simulation::new(s.config.clone())?);
             Ok(())
@@ -269,7 +306,10 @@ pub unsafe extern "C" fn accpot_init(sim: *mut AccpotSim) -> AccpotStatus {
 
 /// Set the inputs (all of them); the outputs at the current time are re-evaluated.
 #[unsafe(no_mangle)]
-pub unsafe extern "C" fn accpot_set_inputs(sim: *mut AccpotSim, inputs: *const AccpotInputs) -> AccpotStatus {
+pub unsafe extern "C" fn accpot_set_inputs(
+    sim: *mut AccpotSim,
+    inputs: *const AccpotInputs,
+) -> AccpotStatus {
     unsafe {
         with(sim, |s| {
             if inputs.is_null() {
@@ -293,7 +333,10 @@ pub unsafe extern "C" fn accpot_do_step(sim: *mut AccpotSim, step: f64) -> Accpo
     unsafe {
         with(sim, |s| {
             if !(step.is_finite() && step > 0.0) {
-                return Err(Fail(AccpotStatus::AccpotInvalidInput, format!("step = {step} must be finite and > 0")));
+                return Err(Fail(
+                    AccpotStatus::AccpotInvalidInput,
+                    format!("step = {step} must be finite and > 0"),
+                ));
             }
             let sim = s.running()?;
             let t = sim.time() + step;
@@ -305,7 +348,10 @@ pub unsafe extern "C" fn accpot_do_step(sim: *mut AccpotSim, step: f64) -> Accpo
 
 /// Copy the outputs at the current time into `*out` (written only on success).
 #[unsafe(no_mangle)]
-pub unsafe extern "C" fn accpot_get_outputs(sim: *mut AccpotSim, out: *mut AccpotOutputs) -> AccpotStatus {
+pub unsafe extern "C" fn accpot_get_outputs(
+    sim: *mut AccpotSim,
+    out: *mut AccpotOutputs,
+) -> AccpotStatus {
     unsafe {
         with(sim, |s| {
             if out.is_null() {
@@ -319,14 +365,20 @@ pub unsafe extern "C" fn accpot_get_outputs(sim: *mut AccpotSim, out: *mut Accpo
 
 /// Read one output by its FMU name (`force.heave.total`, ...) into `*value`.
 #[unsafe(no_mangle)]
-pub unsafe extern "C" fn accpot_get_output(sim: *mut AccpotSim, name: *const c_char, value: *mut f64) -> AccpotStatus {
+pub unsafe extern "C" fn accpot_get_output(
+    sim: *mut AccpotSim,
+    name: *const c_char,
+    value: *mut f64,
+) -> AccpotStatus {
     unsafe {
         with(sim, |s| {
             let n = ffi::string(name, "name")?;
             if value.is_null() {
                 return Err(invalid("argument `value` is NULL"));
             }
-            let v = Table::get().by_name(&n).ok_or_else(|| invalid(format!("unknown output `{n}`")))?;
+            let v = Table::get()
+                .by_name(&n)
+                .ok_or_else(|| invalid(format!("unknown output `{n}`")))?;
             let Binding::Output(o) = v.binding else {
                 return Err(invalid(format!("`{n}` is not an output")));
             };
@@ -351,7 +403,12 @@ pub unsafe extern "C" fn accpot_last_error(sim: *const AccpotSim) -> *const c_ch
 /// too small (or NULL with capacity 0) buffer, writes the size and returns
 /// `AccpotBufferTooSmall`.
 #[unsafe(no_mangle)]
-pub unsafe extern "C" fn accpot_save_state(sim: *mut AccpotSim, buf: *mut u8, capacity: usize, size: *mut usize) -> AccpotStatus {
+pub unsafe extern "C" fn accpot_save_state(
+    sim: *mut AccpotSim,
+    buf: *mut u8,
+    capacity: usize,
+    size: *mut usize,
+) -> AccpotStatus {
     unsafe {
         with(sim, |s| {
             if size.is_null() {
@@ -362,7 +419,10 @@ pub unsafe extern "C" fn accpot_save_state(sim: *mut AccpotSim, buf: *mut u8, ca
             if capacity < blob.len() {
                 return Err(Fail(
                     AccpotStatus::AccpotBufferTooSmall,
-                    format!("the state needs {} bytes, the buffer has {capacity}", blob.len()),
+                    format!(
+                        "the state needs {} bytes, the buffer has {capacity}",
+                        blob.len()
+                    ),
                 ));
             }
             ffi::slice_mut(buf, blob.len(), "buf")?.copy_from_slice(&blob);
@@ -374,7 +434,11 @@ pub unsafe extern "C" fn accpot_save_state(sim: *mut AccpotSim, buf: *mut u8, ca
 /// Restore a state written by `accpot_save_state` of a simulation with the same parameters.
 /// A corrupt blob is rejected and leaves the simulation unchanged.
 #[unsafe(no_mangle)]
-pub unsafe extern "C" fn accpot_restore_state(sim: *mut AccpotSim, buf: *const u8, size: usize) -> AccpotStatus {
+pub unsafe extern "C" fn accpot_restore_state(
+    sim: *mut AccpotSim,
+    buf: *const u8,
+    size: usize,
+) -> AccpotStatus {
     unsafe {
         with(sim, |s| {
             let blob = ffi::slice(buf, size, "buf")?;

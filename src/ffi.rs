@@ -17,7 +17,10 @@ pub fn panic_message(payload: &(dyn Any + Send)) -> String {
 }
 
 fn null(what: &str) -> Error {
-    Error::new(ErrorKind::InvalidInput, format!("argument `{what}` is NULL"))
+    Error::new(
+        ErrorKind::InvalidInput,
+        format!("argument `{what}` is NULL"),
+    )
 }
 
 /// A slice over a C array of `n` elements; `p` may be NULL only when `n` is 0.
@@ -91,7 +94,12 @@ mod tests {
     fn null_arrays_are_errors_unless_empty() {
         let p: *const f64 = std::ptr::null();
         assert!(unsafe { slice(p, 0, "v") }.unwrap().is_empty());
-        assert!(unsafe { slice(p, 2, "v") }.unwrap_err().message().contains("`v` is NULL"));
+        assert!(
+            unsafe { slice(p, 2, "v") }
+                .unwrap_err()
+                .message()
+                .contains("`v` is NULL")
+        );
     }
 
     #[test]

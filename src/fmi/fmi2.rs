@@ -6,7 +6,13 @@
 //! logging why.
 //!
 //! The safety contract of every export is the one the FMI 2.0 standard states for it.
-#![allow(non_camel_case_types, non_snake_case, non_upper_case_globals, missing_docs, clippy::missing_safety_doc)]
+#![allow(
+    non_camel_case_types,
+    non_snake_case,
+    non_upper_case_globals,
+    missing_docs,
+    clippy::missing_safety_doc
+)]
 
 use super::instance::{Access, Call, Instance, Level, Snapshot};
 use super::variables::Value;
@@ -48,7 +54,14 @@ pub const fmi2LastSuccessfulTime: fmi2StatusKind = 2;
 pub const fmi2Terminated: fmi2StatusKind = 3;
 
 pub type fmi2CallbackLogger = Option<
-    unsafe extern "C" fn(fmi2ComponentEnvironment, fmi2String, fmi2Status, fmi2String, fmi2String, ...),
+    unsafe extern "C" fn(
+        fmi2ComponentEnvironment,
+        fmi2String,
+        fmi2Status,
+        fmi2String,
+        fmi2String,
+        ...
+    ),
 >;
 pub type fmi2CallbackAllocateMemory = Option<unsafe extern "C" fn(usize, usize) -> *mut c_void>;
 pub type fmi2CallbackFreeMemory = Option<unsafe extern "C" fn(*mut c_void)>;
@@ -87,7 +100,16 @@ impl HostLogger {
         let msg = CString::new(message.replace('\0', "")).unwrap_or_default();
         // SAFETY: the host's logger with its own environment; the message goes through "%s" so
         // that a '%' in it is never read as a format directive.
-        unsafe { f(self.env, self.name.as_ptr(), status, cat.as_ptr(), c"%s".as_ptr(), msg.as_ptr()) };
+        unsafe {
+            f(
+                self.env,
+                self.name.as_ptr(),
+                status,
+                cat.as_ptr(),
+                c"%s".as_ptr(),
+                msg.as_ptr(),
+            )
+        };
     }
 }
 
@@ -96,7 +118,12 @@ fn status(ok: bool) -> fmi2Status {
 }
 
 /// Run `f` on the instance behind `c`; NULL gives `fmi2Error` (there is no logger to tell).
-unsafe fn run(c: fmi2Component, func: &str, call: Call, f: impl FnOnce(&mut Instance) -> Result<()>) -> fmi2Status {
+unsafe fn run(
+    c: fmi2Component,
+    func: &str,
+    call: Call,
+    f: impl FnOnce(&mut Instance) -> Result<()>,
+) -> fmi2Status {
     if c.is_null() {
         return fmi2Error;
     }
@@ -176,7 +203,11 @@ pub unsafe extern "C" fn fmi2Instantiate(
             name: CString::new(name.replace('\0', "")).unwrap_or_default(),
         };
         let fail = |m: &str| {
-            logger.emit(Level::Error, "logStatusError", &format!("fmi2Instantiate: {m}"));
+            logger.emit(
+                Level::Error,
+                "logStatusError",
+                &format!("fmi2Instantiate: {m}"),
+            );
             std::ptr::null_mut()
         };
         if instanceName.is_null() || name.is_empty() {
@@ -188,7 +219,8 @@ pub unsafe extern "C" fn fmi2Instantiate(
         let Some(guid) = (unsafe { ffi::opt_string(fmuGUID) }) else {
             return fail("fmuGUID is NULL");
         };
-        let resources = unsafe { ffi::opt_string(fmuResourceLocation) }.and_then(|u| super::path_from_file_uri(&u));
+        let resources = unsafe { ffi::opt_string(fmuResourceLocation) }
+            .and_then(|u| super::path_from_file_uri(&u));
         let log: super::instance::Logger = Box::new(move |l, cat, m| logger.emit(l, cat, m));
         match Instance::new(&name, &guid, resources, log, loggingOn != fmi2False) {
             Ok(i) => Box::into_raw(Box::new(i)) as fmi2Component,
@@ -223,21 +255,39 @@ pub unsafe extern "C" fn fmi2SetupExperiment(
     stopTime: fmi2Real,
 ) -> fmi2Status {
     let stop = (stopTimeDefined != fmi2False).then_some(stopTime);
-    unsafe { run(c, "fmi2SetupExperiment", Call::SetupExperiment, |i| i.setup_experiment(startTime, stop)) }
+    unsafe {
+        run(c, "fmi2SetupExperiment", Call::SetupExperiment, |i| {
+            i.setup_experiment(startTime, stop)
+        })
+    }
 }
 
 /// # Safety
 /// `c` must be NULL or a live instance.
 #[unsafe(no_mangle)]
 pub unsafe extern "C" fn fmi2EnterInitializationMode(c: fmi2Component) -> fmi2Status {
-    unsafe { run(c, "fmi2EnterInitializationMode", Call::EnterInitializationMode, |i| i.enter_initialization_mode()) }
+    unsafe {
+        run(
+            c,
+            "fmi2EnterInitializationMode",
+            Call::EnterInitializationMode,
+            |i| i.enter_initialization_mode(),
+        )
+    }
 }
 
 /// # Safety
 /// `c` must be NULL or a live instance.
 #[unsafe(no_mangle)]
 pub unsafe extern "C" fn fmi2ExitInitializationMode(c: fmi2Component) -> fmi2Status {
-    unsafe { run(c, "fmi2ExitInitializationMode", Call::ExitInitializationMode, |i| i.exit_initialization_mode()) }
+    unsafe {
+        run(
+            c,
+            "fmi2ExitInitializationMode",
+            Call::ExitInitializationMode,
+            |i| i.exit_initialization_mode(),
+        )
+    }
 }
 
 /// # Safety
@@ -291,7 +341,10 @@ unsafe fn set<T: Copy>(
     unsafe {
         run(c, func, Call::Set, |i| {
             let vrs = ffi::slice(vr, nvr, "vr")?;
-            let values = ffi::slice(value, nvr, "value")?.iter().map(|&v| conv(v)).collect::<Result<Vec<_>>>()?;
+            let values = ffi::slice(value, nvr, "value")?
+                .iter()
+                .map(|&v| conv(v))
+                .collect::<Result<Vec<_>>>()?;
             i.set(vrs, values, access)
         })
     }
@@ -300,51 +353,120 @@ unsafe fn set<T: Copy>(
 /// # Safety
 /// `vr` and `value` must point to `nvr` elements.
 #[unsafe(no_mangle)]
-pub unsafe extern "C" fn fmi2GetReal(c: fmi2Component, vr: *const fmi2ValueReference, nvr: usize, value: *mut fmi2Real) -> fmi2Status {
+pub unsafe extern "C" fn fmi2GetReal(
+    c: fmi2Component,
+    vr: *const fmi2ValueReference,
+    nvr: usize,
+    value: *mut fmi2Real,
+) -> fmi2Status {
     unsafe {
-        get(c, "fmi2GetReal", vr, nvr, value, Access::Real, |v, _| match v {
-            Value::Real(x) => x,
-            _ => f64::NAN,
-        })
+        get(
+            c,
+            "fmi2GetReal",
+            vr,
+            nvr,
+            value,
+            Access::Real,
+            |v, _| match v {
+                Value::Real(x) => x,
+                _ => f64::NAN,
+            },
+        )
     }
 }
 
 /// # Safety
 /// `vr` and `value` must point to `nvr` elements.
 #[unsafe(no_mangle)]
-pub unsafe extern "C" fn fmi2GetInteger(c: fmi2Component, vr: *const fmi2ValueReference, nvr: usize, value: *mut fmi2Integer) -> fmi2Status {
+pub unsafe extern "C" fn fmi2GetInteger(
+    c: fmi2Component,
+    vr: *const fmi2ValueReference,
+    nvr: usize,
+    value: *mut fmi2Integer,
+) -> fmi2Status {
     unsafe {
-        get(c, "fmi2GetInteger", vr, nvr, value, Access::Fmi2Integer, |v, _| match v {
-            Value::Integer(x) => x as fmi2Integer,
-            _ => 0,
-        })
+        get(
+            c,
+            "fmi2GetInteger",
+            vr,
+            nvr,
+            value,
+            Access::Fmi2Integer,
+            |v, _| match v {
+                Value::Integer(x) => x as fmi2Integer,
+                _ => 0,
+            },
+        )
     }
 }
 
 /// # Safety
 /// `vr` and `value` must point to `nvr` elements.
 #[unsafe(no_mangle)]
-pub unsafe extern "C" fn fmi2GetBoolean(c: fmi2Component, vr: *const fmi2ValueReference, nvr: usize, value: *mut fmi2Boolean) -> fmi2Status {
+pub unsafe extern "C" fn fmi2GetBoolean(
+    c: fmi2Component,
+    vr: *const fmi2ValueReference,
+    nvr: usize,
+    value: *mut fmi2Boolean,
+) -> fmi2Status {
     unsafe {
-        get(c, "fmi2GetBoolean", vr, nvr, value, Access::Boolean, |v, _| match v {
-            Value::Boolean(b) => fmi2Boolean::from(b),
-            _ => 0,
-        })
+        get(
+            c,
+            "fmi2GetBoolean",
+            vr,
+            nvr,
+            value,
+            Access::Boolean,
+            |v, _| match v {
+                Value::Boolean(b) => fmi2Boolean::from(b),
+                _ => 0,
+            },
+        )
     }
 }
 
 /// # Safety
 /// `vr` and `value` must point to `nvr` elements. The strings stay valid until the next call.
 #[unsafe(no_mangle)]
-pub unsafe extern "C" fn fmi2GetString(c: fmi2Component, vr: *const fmi2ValueReference, nvr: usize, value: *mut fmi2String) -> fmi2Status {
+pub unsafe extern "C" fn fmi2GetString(
+    c: fmi2Component,
+    vr: *const fmi2ValueReference,
+    nvr: usize,
+    value: *mut fmi2String,
+) -> fmi2Status {
     unsafe {
-        get(c, "fmi2GetString", vr, nvr, value, Access::String, |v, i| {
-            let s = match v {
-                Value::String(s) => s,
-                _ => String::new(),
-            };
-            i.strings.push(CString::new(s.replace('\0', "")).unwrap_or_default());
-            i.strings.last().expect("pushed").as_ptr()
+        get(
+            c,
+            "fmi2GetString",
+            vr,
+            nvr,
+            value,
+            Access::String,
+            |v, i| {
+                let s = match v {
+                    Value::String(s) => s,
+                    _ => String::new(),
+                };
+                i.strings
+                    .push(CString::new(s.replace('\0', "")).unwrap_or_default());
+                i.strings.last().expect("pushed").as_ptr()
+            },
+        )
+    }
+}
+
+/// # Safety
+/// `vr` and `value` must point to `nvr` elements.
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn fmi2SetReal(
+    c: fmi2Component,
+    vr: *const fmi2ValueReference,
+    nvr: usize,
+    value: *const fmi2Real,
+) -> fmi2Status {
+    unsafe {
+        set(c, "fmi2SetReal", vr, nvr, value, Access::Real, |v| {
+            Ok(Value::Real(v))
         })
     }
 }
@@ -352,29 +474,55 @@ pub unsafe extern "C" fn fmi2GetString(c: fmi2Component, vr: *const fmi2ValueRef
 /// # Safety
 /// `vr` and `value` must point to `nvr` elements.
 #[unsafe(no_mangle)]
-pub unsafe extern "C" fn fmi2SetReal(c: fmi2Component, vr: *const fmi2ValueReference, nvr: usize, value: *const fmi2Real) -> fmi2Status {
-    unsafe { set(c, "fmi2SetReal", vr, nvr, value, Access::Real, |v| Ok(Value::Real(v))) }
+pub unsafe extern "C" fn fmi2SetInteger(
+    c: fmi2Component,
+    vr: *const fmi2ValueReference,
+    nvr: usize,
+    value: *const fmi2Integer,
+) -> fmi2Status {
+    unsafe {
+        set(
+            c,
+            "fmi2SetInteger",
+            vr,
+            nvr,
+            value,
+            Access::Fmi2Integer,
+            |v| Ok(Value::Integer(v.into())),
+        )
+    }
 }
 
 /// # Safety
 /// `vr` and `value` must point to `nvr` elements.
 #[unsafe(no_mangle)]
-pub unsafe extern "C" fn fmi2SetInteger(c: fmi2Component, vr: *const fmi2ValueReference, nvr: usize, value: *const fmi2Integer) -> fmi2Status {
-    unsafe { set(c, "fmi2SetInteger", vr, nvr, value, Access::Fmi2Integer, |v| Ok(Value::Integer(v.into()))) }
-}
-
-/// # Safety
-/// `vr` and `value` must point to `nvr` elements.
-#[unsafe(no_mangle)]
-pub unsafe extern "C" fn fmi2SetBoolean(c: fmi2Component, vr: *const fmi2ValueReference, nvr: usize, value: *const fmi2Boolean) -> fmi2Status {
-    unsafe { set(c, "fmi2SetBoolean", vr, nvr, value, Access::Boolean, |v| Ok(Value::Boolean(v != fmi2False))) }
+pub unsafe extern "C" fn fmi2SetBoolean(
+    c: fmi2Component,
+    vr: *const fmi2ValueReference,
+    nvr: usize,
+    value: *const fmi2Boolean,
+) -> fmi2Status {
+    unsafe {
+        set(c, "fmi2SetBoolean", vr, nvr, value, Access::Boolean, |v| {
+            Ok(Value::Boolean(v != fmi2False))
+        })
+    }
 }
 
 /// # Safety
 /// `vr` and `value` must point to `nvr` elements, the strings NUL-terminated.
 #[unsafe(no_mangle)]
-pub unsafe extern "C" fn fmi2SetString(c: fmi2Component, vr: *const fmi2ValueReference, nvr: usize, value: *const fmi2String) -> fmi2Status {
-    unsafe { set(c, "fmi2SetString", vr, nvr, value, Access::String, |v| Ok(Value::String(ffi::string(v, "value[i]")?))) }
+pub unsafe extern "C" fn fmi2SetString(
+    c: fmi2Component,
+    vr: *const fmi2ValueReference,
+    nvr: usize,
+    value: *const fmi2String,
+) -> fmi2Status {
+    unsafe {
+        set(c, "fmi2SetString", vr, nvr, value, Access::String, |v| {
+            Ok(Value::String(ffi::string(v, "value[i]")?))
+        })
+    }
 }
 
 /// # Safety
@@ -414,7 +562,10 @@ pub unsafe extern "C" fn fmi2SetFMUstate(c: fmi2Component, state: fmi2FMUstate) 
 /// # Safety
 /// `state` must be NULL or point to NULL or to a state of this FMU; it is set to NULL.
 #[unsafe(no_mangle)]
-pub unsafe extern "C" fn fmi2FreeFMUstate(c: fmi2Component, state: *mut fmi2FMUstate) -> fmi2Status {
+pub unsafe extern "C" fn fmi2FreeFMUstate(
+    c: fmi2Component,
+    state: *mut fmi2FMUstate,
+) -> fmi2Status {
     unsafe {
         run(c, "fmi2FreeFMUstate", Call::FreeState, |_| {
             if state.is_null() {
@@ -432,7 +583,11 @@ pub unsafe extern "C" fn fmi2FreeFMUstate(c: fmi2Component, state: *mut fmi2FMUs
 /// # Safety
 /// `state` must be a state of this FMU, `size` writable.
 #[unsafe(no_mangle)]
-pub unsafe extern "C" fn fmi2SerializedFMUstateSize(c: fmi2Component, state: fmi2FMUstate, size: *mut usize) -> fmi2Status {
+pub unsafe extern "C" fn fmi2SerializedFMUstateSize(
+    c: fmi2Component,
+    state: fmi2FMUstate,
+    size: *mut usize,
+) -> fmi2Status {
     unsafe {
         run(c, "fmi2SerializedFMUstateSize", Call::Serialize, |i| {
             if state.is_null() || size.is_null() {
@@ -447,7 +602,12 @@ pub unsafe extern "C" fn fmi2SerializedFMUstateSize(c: fmi2Component, state: fmi
 /// # Safety
 /// `state` must be a state of this FMU, `serializedState` writable for `size` bytes.
 #[unsafe(no_mangle)]
-pub unsafe extern "C" fn fmi2SerializeFMUstate(c: fmi2Component, state: fmi2FMUstate, serializedState: *mut fmi2Byte, size: usize) -> fmi2Status {
+pub unsafe extern "C" fn fmi2SerializeFMUstate(
+    c: fmi2Component,
+    state: fmi2FMUstate,
+    serializedState: *mut fmi2Byte,
+    size: usize,
+) -> fmi2Status {
     unsafe {
         run(c, "fmi2SerializeFMUstate", Call::Serialize, |i| {
             if state.is_null() {
@@ -455,9 +615,13 @@ pub unsafe extern "C" fn fmi2SerializeFMUstate(c: fmi2Component, state: fmi2FMUs
             }
             let blob = i.serialize(&mut *(state as *mut Snapshot));
             if size != blob.len() {
-                return Err(arg(&format!("size is {size}, the serialized state has {} bytes", blob.len())));
+                return Err(arg(&format!(
+                    "size is {size}, the serialized state has {} bytes",
+                    blob.len()
+                )));
             }
-            ffi::slice_mut(serializedState as *mut u8, size, "serializedState")?.copy_from_slice(blob);
+            ffi::slice_mut(serializedState as *mut u8, size, "serializedState")?
+                .copy_from_slice(blob);
             Ok(())
         })
     }
@@ -466,7 +630,12 @@ pub unsafe extern "C" fn fmi2SerializeFMUstate(c: fmi2Component, state: fmi2FMUs
 /// # Safety
 /// `serializedState` must point to `size` bytes, `state` be writable.
 #[unsafe(no_mangle)]
-pub unsafe extern "C" fn fmi2DeSerializeFMUstate(c: fmi2Component, serializedState: *const fmi2Byte, size: usize, state: *mut fmi2FMUstate) -> fmi2Status {
+pub unsafe extern "C" fn fmi2DeSerializeFMUstate(
+    c: fmi2Component,
+    serializedState: *const fmi2Byte,
+    size: usize,
+    state: *mut fmi2FMUstate,
+) -> fmi2Status {
     unsafe {
         run(c, "fmi2DeSerializeFMUstate", Call::Deserialize, |i| {
             if state.is_null() {
@@ -497,14 +666,19 @@ pub unsafe extern "C" fn fmi2GetDirectionalDerivative(
     dvUnknown: *mut fmi2Real,
 ) -> fmi2Status {
     unsafe {
-        run(c, "fmi2GetDirectionalDerivative", Call::DirectionalDerivative, |i| {
-            let u = ffi::slice(vUnknown_ref, nUnknown, "vUnknown_ref")?;
-            let k = ffi::slice(vKnown_ref, nKnown, "vKnown_ref")?;
-            let seed = ffi::slice(dvKnown, nKnown, "dvKnown")?;
-            let out = ffi::slice_mut(dvUnknown, nUnknown, "dvUnknown")?;
-            out.copy_from_slice(&i.directional_derivative(u, k, seed)?);
-            Ok(())
-        })
+        run(
+            c,
+            "fmi2GetDirectionalDerivative",
+            Call::DirectionalDerivative,
+            |i| {
+                let u = ffi::slice(vUnknown_ref, nUnknown, "vUnknown_ref")?;
+                let k = ffi::slice(vKnown_ref, nKnown, "vKnown_ref")?;
+                let seed = ffi::slice(dvKnown, nKnown, "dvKnown")?;
+                let out = ffi::slice_mut(dvUnknown, nUnknown, "dvUnknown")?;
+                out.copy_from_slice(&i.directional_derivative(u, k, seed)?);
+                Ok(())
+            },
+        )
     }
 }
 
@@ -519,7 +693,10 @@ pub unsafe extern "C" fn fmi2EnterEventMode(c: fmi2Component) -> fmi2Status {
 
 /// fmi2EventInfo is not needed by a Co-Simulation FMU; the pointer is never read.
 #[unsafe(no_mangle)]
-pub unsafe extern "C" fn fmi2NewDiscreteStates(c: fmi2Component, _eventInfo: *mut c_void) -> fmi2Status {
+pub unsafe extern "C" fn fmi2NewDiscreteStates(
+    c: fmi2Component,
+    _eventInfo: *mut c_void,
+) -> fmi2Status {
     unsafe { unsupported(c, "fmi2NewDiscreteStates", NOT_ME) }
 }
 
@@ -544,27 +721,47 @@ pub unsafe extern "C" fn fmi2SetTime(c: fmi2Component, _time: fmi2Real) -> fmi2S
 }
 
 #[unsafe(no_mangle)]
-pub unsafe extern "C" fn fmi2SetContinuousStates(c: fmi2Component, _x: *const fmi2Real, _nx: usize) -> fmi2Status {
+pub unsafe extern "C" fn fmi2SetContinuousStates(
+    c: fmi2Component,
+    _x: *const fmi2Real,
+    _nx: usize,
+) -> fmi2Status {
     unsafe { unsupported(c, "fmi2SetContinuousStates", NOT_ME) }
 }
 
 #[unsafe(no_mangle)]
-pub unsafe extern "C" fn fmi2GetDerivatives(c: fmi2Component, _derivatives: *mut fmi2Real, _nx: usize) -> fmi2Status {
+pub unsafe extern "C" fn fmi2GetDerivatives(
+    c: fmi2Component,
+    _derivatives: *mut fmi2Real,
+    _nx: usize,
+) -> fmi2Status {
     unsafe { unsupported(c, "fmi2GetDerivatives", NOT_ME) }
 }
 
 #[unsafe(no_mangle)]
-pub unsafe extern "C" fn fmi2GetEventIndicators(c: fmi2Component, _eventIndicators: *mut fmi2Real, _ni: usize) -> fmi2Status {
+pub unsafe extern "C" fn fmi2GetEventIndicators(
+    c: fmi2Component,
+    _eventIndicators: *mut fmi2Real,
+    _ni: usize,
+) -> fmi2Status {
     unsafe { unsupported(c, "fmi2GetEventIndicators", NOT_ME) }
 }
 
 #[unsafe(no_mangle)]
-pub unsafe extern "C" fn fmi2GetContinuousStates(c: fmi2Component, _x: *mut fmi2Real, _nx: usize) -> fmi2Status {
+pub unsafe extern "C" fn fmi2GetContinuousStates(
+    c: fmi2Component,
+    _x: *mut fmi2Real,
+    _nx: usize,
+) -> fmi2Status {
     unsafe { unsupported(c, "fmi2GetContinuousStates", NOT_ME) }
 }
 
 #[unsafe(no_mangle)]
-pub unsafe extern "C" fn fmi2GetNominalsOfContinuousStates(c: fmi2Component, _x_nominal: *mut fmi2Real, _nx: usize) -> fmi2Status {
+pub unsafe extern "C" fn fmi2GetNominalsOfContinuousStates(
+    c: fmi2Component,
+    _x_nominal: *mut fmi2Real,
+    _nx: usize,
+) -> fmi2Status {
     unsafe { unsupported(c, "fmi2GetNominalsOfContinuousStates", NOT_ME) }
 }
 
@@ -578,7 +775,13 @@ pub unsafe extern "C" fn fmi2SetRealInputDerivatives(
     _order: *const fmi2Integer,
     _value: *const fmi2Real,
 ) -> fmi2Status {
-    unsafe { unsupported(c, "fmi2SetRealInputDerivatives", "input derivatives are not supported (canInterpolateInputs=\"false\")") }
+    unsafe {
+        unsupported(
+            c,
+            "fmi2SetRealInputDerivatives",
+            "input derivatives are not supported (canInterpolateInputs=\"false\")",
+        )
+    }
 }
 
 #[unsafe(no_mangle)]
@@ -589,7 +792,13 @@ pub unsafe extern "C" fn fmi2GetRealOutputDerivatives(
     _order: *const fmi2Integer,
     _value: *mut fmi2Real,
 ) -> fmi2Status {
-    unsafe { unsupported(c, "fmi2GetRealOutputDerivatives", "output derivatives are not provided (maxOutputDerivativeOrder=\"0\")") }
+    unsafe {
+        unsupported(
+            c,
+            "fmi2GetRealOutputDerivatives",
+            "output derivatives are not provided (maxOutputDerivativeOrder=\"0\")",
+        )
+    }
 }
 
 /// # Safety
@@ -601,18 +810,31 @@ pub unsafe extern "C" fn fmi2DoStep(
     communicationStepSize: fmi2Real,
     _noSetFMUStatePriorToCurrentCommunicationPoint: fmi2Boolean,
 ) -> fmi2Status {
-    unsafe { run(c, "fmi2DoStep", Call::DoStep, |i| i.do_step(currentCommunicationPoint, communicationStepSize)) }
+    unsafe {
+        run(c, "fmi2DoStep", Call::DoStep, |i| {
+            i.do_step(currentCommunicationPoint, communicationStepSize)
+        })
+    }
 }
 
 #[unsafe(no_mangle)]
 pub unsafe extern "C" fn fmi2CancelStep(c: fmi2Component) -> fmi2Status {
-    unsafe { unsupported(c, "fmi2CancelStep", "fmi2DoStep never returns fmi2Pending, so there is nothing to cancel") }
+    unsafe {
+        unsupported(
+            c,
+            "fmi2CancelStep",
+            "fmi2DoStep never returns fmi2Pending, so there is nothing to cancel",
+        )
+    }
 }
 
 unsafe fn discard(c: fmi2Component, func: &str, what: &str) -> fmi2Status {
     let ok = unsafe {
         run(c, func, Call::GetStatus, |i| {
-            i.log(Level::Warning, &format!("{func}: {what} is not available: fmi2DoStep is synchronous"));
+            i.log(
+                Level::Warning,
+                &format!("{func}: {what} is not available: fmi2DoStep is synchronous"),
+            );
             Ok(())
         })
     };
@@ -622,14 +844,22 @@ unsafe fn discard(c: fmi2Component, func: &str, what: &str) -> fmi2Status {
 /// # Safety
 /// `value` must be writable.
 #[unsafe(no_mangle)]
-pub unsafe extern "C" fn fmi2GetStatus(c: fmi2Component, _s: fmi2StatusKind, _value: *mut fmi2Status) -> fmi2Status {
+pub unsafe extern "C" fn fmi2GetStatus(
+    c: fmi2Component,
+    _s: fmi2StatusKind,
+    _value: *mut fmi2Status,
+) -> fmi2Status {
     unsafe { discard(c, "fmi2GetStatus", "the status") }
 }
 
 /// # Safety
 /// `value` must be writable.
 #[unsafe(no_mangle)]
-pub unsafe extern "C" fn fmi2GetRealStatus(c: fmi2Component, s: fmi2StatusKind, value: *mut fmi2Real) -> fmi2Status {
+pub unsafe extern "C" fn fmi2GetRealStatus(
+    c: fmi2Component,
+    s: fmi2StatusKind,
+    value: *mut fmi2Real,
+) -> fmi2Status {
     if s != fmi2LastSuccessfulTime {
         return unsafe { discard(c, "fmi2GetRealStatus", "this status kind") };
     }
@@ -647,14 +877,22 @@ pub unsafe extern "C" fn fmi2GetRealStatus(c: fmi2Component, s: fmi2StatusKind, 
 /// # Safety
 /// `value` must be writable.
 #[unsafe(no_mangle)]
-pub unsafe extern "C" fn fmi2GetIntegerStatus(c: fmi2Component, _s: fmi2StatusKind, _value: *mut fmi2Integer) -> fmi2Status {
+pub unsafe extern "C" fn fmi2GetIntegerStatus(
+    c: fmi2Component,
+    _s: fmi2StatusKind,
+    _value: *mut fmi2Integer,
+) -> fmi2Status {
     unsafe { discard(c, "fmi2GetIntegerStatus", "the integer status") }
 }
 
 /// # Safety
 /// `value` must be writable.
 #[unsafe(no_mangle)]
-pub unsafe extern "C" fn fmi2GetBooleanStatus(c: fmi2Component, s: fmi2StatusKind, value: *mut fmi2Boolean) -> fmi2Status {
+pub unsafe extern "C" fn fmi2GetBooleanStatus(
+    c: fmi2Component,
+    s: fmi2StatusKind,
+    value: *mut fmi2Boolean,
+) -> fmi2Status {
     if s != fmi2Terminated {
         return unsafe { discard(c, "fmi2GetBooleanStatus", "this status kind") };
     }
@@ -672,7 +910,11 @@ pub unsafe extern "C" fn fmi2GetBooleanStatus(c: fmi2Component, s: fmi2StatusKin
 /// # Safety
 /// `value` must be writable.
 #[unsafe(no_mangle)]
-pub unsafe extern "C" fn fmi2GetStringStatus(c: fmi2Component, _s: fmi2StatusKind, _value: *mut fmi2String) -> fmi2Status {
+pub unsafe extern "C" fn fmi2GetStringStatus(
+    c: fmi2Component,
+    _s: fmi2StatusKind,
+    _value: *mut fmi2String,
+) -> fmi2Status {
     unsafe { discard(c, "fmi2GetStringStatus", "the string status") }
 }
 

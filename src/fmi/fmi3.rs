@@ -6,7 +6,13 @@
 //! those functions return `fmi3Error` after logging why.
 //!
 //! The safety contract of every export is the one the FMI 3.0 standard states for it.
-#![allow(non_camel_case_types, non_snake_case, non_upper_case_globals, missing_docs, clippy::missing_safety_doc)]
+#![allow(
+    non_camel_case_types,
+    non_snake_case,
+    non_upper_case_globals,
+    missing_docs,
+    clippy::missing_safety_doc
+)]
 
 use super::instance::{Access, Call, Instance, Level, Snapshot};
 use super::variables::Value;
@@ -54,7 +60,8 @@ pub const fmi3Dependent: fmi3DependencyKind = 5;
 
 pub type fmi3IntervalQualifier = c_int;
 
-pub type fmi3LogMessageCallback = Option<unsafe extern "C" fn(fmi3InstanceEnvironment, fmi3Status, fmi3String, fmi3String)>;
+pub type fmi3LogMessageCallback =
+    Option<unsafe extern "C" fn(fmi3InstanceEnvironment, fmi3Status, fmi3String, fmi3String)>;
 pub type fmi3ClockUpdateCallback = Option<unsafe extern "C" fn(fmi3InstanceEnvironment)>;
 pub type fmi3IntermediateUpdateCallback = Option<
     unsafe extern "C" fn(
@@ -99,7 +106,12 @@ fn status(ok: bool) -> fmi3Status {
     if ok { fmi3OK } else { fmi3Error }
 }
 
-unsafe fn run(c: fmi3Instance, func: &str, call: Call, f: impl FnOnce(&mut Instance) -> Result<()>) -> fmi3Status {
+unsafe fn run(
+    c: fmi3Instance,
+    func: &str,
+    call: Call,
+    f: impl FnOnce(&mut Instance) -> Result<()>,
+) -> fmi3Status {
     if c.is_null() {
         return fmi3Error;
     }
@@ -124,7 +136,9 @@ fn arg(m: &str) -> Error {
 
 fn check_n(nvr: usize, nvalues: usize) -> Result<()> {
     if nvr != nvalues {
-        return Err(arg(&format!("nValues = {nvalues} but nValueReferences = {nvr} (all variables are scalars)")));
+        return Err(arg(&format!(
+            "nValues = {nvalues} but nValueReferences = {nvr} (all variables are scalars)"
+        )));
     }
     Ok(())
 }
@@ -162,8 +176,15 @@ pub unsafe extern "C" fn fmi3InstantiateModelExchange(
     instanceEnvironment: fmi3InstanceEnvironment,
     logMessage: fmi3LogMessageCallback,
 ) -> fmi3Instance {
-    let l = HostLogger { f: logMessage, env: instanceEnvironment };
-    l.emit(Level::Error, "logStatusError", "fmi3InstantiateModelExchange: this FMU supports Co-Simulation only");
+    let l = HostLogger {
+        f: logMessage,
+        env: instanceEnvironment,
+    };
+    l.emit(
+        Level::Error,
+        "logStatusError",
+        "fmi3InstantiateModelExchange: this FMU supports Co-Simulation only",
+    );
     std::ptr::null_mut()
 }
 
@@ -183,21 +204,33 @@ pub unsafe extern "C" fn fmi3InstantiateCoSimulation(
     _intermediateUpdate: fmi3IntermediateUpdateCallback,
 ) -> fmi3Instance {
     let r = catch_unwind(AssertUnwindSafe(|| {
-        let logger = HostLogger { f: logMessage, env: instanceEnvironment };
+        let logger = HostLogger {
+            f: logMessage,
+            env: instanceEnvironment,
+        };
         let fail = |m: &str| {
-            logger.emit(Level::Error, "logStatusError", &format!("fmi3InstantiateCoSimulation: {m}"));
+            logger.emit(
+                Level::Error,
+                "logStatusError",
+                &format!("fmi3InstantiateCoSimulation: {m}"),
+            );
             std::ptr::null_mut()
         };
-        let Some(name) = (unsafe { ffi::opt_string(instanceName) }).filter(|n| !n.is_empty()) else {
+        let Some(name) = (unsafe { ffi::opt_string(instanceName) }).filter(|n| !n.is_empty())
+        else {
             return fail("instanceName is NULL or empty");
         };
         let Some(token) = (unsafe { ffi::opt_string(instantiationToken) }) else {
             return fail("instantiationToken is NULL");
         };
         if eventModeUsed {
-            return fail("eventModeUsed = true, but this FMU has no event mode (hasEventMode=\"false\")");
+            return fail(
+                "eventModeUsed = true, but this FMU has no event mode (hasEventMode=\"false\")",
+            );
         }
-        let resources = unsafe { ffi::opt_string(resourcePath) }.filter(|p| !p.is_empty()).map(PathBuf::from);
+        let resources = unsafe { ffi::opt_string(resourcePath) }
+            .filter(|p| !p.is_empty())
+            .map(PathBuf::from);
         let log: super::instance::Logger = Box::new(move |l, cat, m| logger.emit(l, cat, m));
         match Instance::new(&name, &token, resources, log, loggingOn) {
             Ok(i) => Box::into_raw(Box::new(i)) as fmi3Instance,
@@ -220,8 +253,15 @@ pub unsafe extern "C" fn fmi3InstantiateScheduledExecution(
     _lockPreemption: fmi3LockPreemptionCallback,
     _unlockPreemption: fmi3UnlockPreemptionCallback,
 ) -> fmi3Instance {
-    let l = HostLogger { f: logMessage, env: instanceEnvironment };
-    l.emit(Level::Error, "logStatusError", "fmi3InstantiateScheduledExecution: this FMU supports Co-Simulation only");
+    let l = HostLogger {
+        f: logMessage,
+        env: instanceEnvironment,
+    };
+    l.emit(
+        Level::Error,
+        "logStatusError",
+        "fmi3InstantiateScheduledExecution: this FMU supports Co-Simulation only",
+    );
     std::ptr::null_mut()
 }
 
@@ -247,21 +287,39 @@ pub unsafe extern "C" fn fmi3EnterInitializationMode(
 ) -> fmi3Status {
     let stop = stopTimeDefined.then_some(stopTime);
     unsafe {
-        run(c, "fmi3EnterInitializationMode", Call::EnterInitializationMode, |i| {
-            i.setup_experiment(startTime, stop)?;
-            i.enter_initialization_mode()
-        })
+        run(
+            c,
+            "fmi3EnterInitializationMode",
+            Call::EnterInitializationMode,
+            |i| {
+                i.setup_experiment(startTime, stop)?;
+                i.enter_initialization_mode()
+            },
+        )
     }
 }
 
 #[unsafe(no_mangle)]
 pub unsafe extern "C" fn fmi3ExitInitializationMode(c: fmi3Instance) -> fmi3Status {
-    unsafe { run(c, "fmi3ExitInitializationMode", Call::ExitInitializationMode, |i| i.exit_initialization_mode()) }
+    unsafe {
+        run(
+            c,
+            "fmi3ExitInitializationMode",
+            Call::ExitInitializationMode,
+            |i| i.exit_initialization_mode(),
+        )
+    }
 }
 
 #[unsafe(no_mangle)]
 pub unsafe extern "C" fn fmi3EnterEventMode(c: fmi3Instance) -> fmi3Status {
-    unsafe { unsupported(c, "fmi3EnterEventMode", "this FMU has no event mode (hasEventMode=\"false\")") }
+    unsafe {
+        unsupported(
+            c,
+            "fmi3EnterEventMode",
+            "this FMU has no event mode (hasEventMode=\"false\")",
+        )
+    }
 }
 
 #[unsafe(no_mangle)]
@@ -317,7 +375,10 @@ unsafe fn set<T: Copy>(
         run(c, func, Call::Set, |i| {
             check_n(nvr, nvalues)?;
             let vrs = ffi::slice(vr, nvr, "valueReferences")?;
-            let values = ffi::slice(value, nvalues, "values")?.iter().map(|&v| conv(v)).collect::<Result<Vec<_>>>()?;
+            let values = ffi::slice(value, nvalues, "values")?
+                .iter()
+                .map(|&v| conv(v))
+                .collect::<Result<Vec<_>>>()?;
             i.set(vrs, values, access)
         })
     }
@@ -333,7 +394,18 @@ macro_rules! absent_type {
             value: *mut $t,
             nvalues: usize,
         ) -> fmi3Status {
-            unsafe { get(c, stringify!($get), vr, nvr, value, nvalues, Access::None($name), |_, _| <$t>::default()) }
+            unsafe {
+                get(
+                    c,
+                    stringify!($get),
+                    vr,
+                    nvr,
+                    value,
+                    nvalues,
+                    Access::None($name),
+                    |_, _| <$t>::default(),
+                )
+            }
         }
 
         #[unsafe(no_mangle)]
@@ -344,7 +416,18 @@ macro_rules! absent_type {
             value: *const $t,
             nvalues: usize,
         ) -> fmi3Status {
-            unsafe { set(c, stringify!($set), vr, nvr, value, nvalues, Access::None($name), |_| Err(arg("no variable of this type"))) }
+            unsafe {
+                set(
+                    c,
+                    stringify!($set),
+                    vr,
+                    nvr,
+                    value,
+                    nvalues,
+                    Access::None($name),
+                    |_| Err(arg("no variable of this type")),
+                )
+            }
         }
     };
 }
@@ -358,79 +441,242 @@ absent_type!(fmi3GetUInt32, fmi3SetUInt32, fmi3UInt32, "UInt32");
 absent_type!(fmi3GetUInt64, fmi3SetUInt64, fmi3UInt64, "UInt64");
 
 #[unsafe(no_mangle)]
-pub unsafe extern "C" fn fmi3GetFloat64(c: fmi3Instance, vr: *const fmi3ValueReference, nvr: usize, value: *mut fmi3Float64, nvalues: usize) -> fmi3Status {
+pub unsafe extern "C" fn fmi3GetFloat64(
+    c: fmi3Instance,
+    vr: *const fmi3ValueReference,
+    nvr: usize,
+    value: *mut fmi3Float64,
+    nvalues: usize,
+) -> fmi3Status {
     unsafe {
-        get(c, "fmi3GetFloat64", vr, nvr, value, nvalues, Access::Real, |v, _| match v {
-            Value::Real(x) => x,
-            _ => f64::NAN,
-        })
+        get(
+            c,
+            "fmi3GetFloat64",
+            vr,
+            nvr,
+            value,
+            nvalues,
+            Access::Real,
+            |v, _| match v {
+                Value::Real(x) => x,
+                _ => f64::NAN,
+            },
+        )
     }
 }
 
 #[unsafe(no_mangle)]
-pub unsafe extern "C" fn fmi3SetFloat64(c: fmi3Instance, vr: *const fmi3ValueReference, nvr: usize, value: *const fmi3Float64, nvalues: usize) -> fmi3Status {
-    unsafe { set(c, "fmi3SetFloat64", vr, nvr, value, nvalues, Access::Real, |v| Ok(Value::Real(v))) }
-}
-
-#[unsafe(no_mangle)]
-pub unsafe extern "C" fn fmi3GetInt32(c: fmi3Instance, vr: *const fmi3ValueReference, nvr: usize, value: *mut fmi3Int32, nvalues: usize) -> fmi3Status {
+pub unsafe extern "C" fn fmi3SetFloat64(
+    c: fmi3Instance,
+    vr: *const fmi3ValueReference,
+    nvr: usize,
+    value: *const fmi3Float64,
+    nvalues: usize,
+) -> fmi3Status {
     unsafe {
-        get(c, "fmi3GetInt32", vr, nvr, value, nvalues, Access::Int32, |v, _| match v {
-            Value::Integer(x) => x as i32,
-            _ => 0,
-        })
+        set(
+            c,
+            "fmi3SetFloat64",
+            vr,
+            nvr,
+            value,
+            nvalues,
+            Access::Real,
+            |v| Ok(Value::Real(v)),
+        )
     }
 }
 
 #[unsafe(no_mangle)]
-pub unsafe extern "C" fn fmi3SetInt32(c: fmi3Instance, vr: *const fmi3ValueReference, nvr: usize, value: *const fmi3Int32, nvalues: usize) -> fmi3Status {
-    unsafe { set(c, "fmi3SetInt32", vr, nvr, value, nvalues, Access::Int32, |v| Ok(Value::Integer(v.into()))) }
-}
-
-#[unsafe(no_mangle)]
-pub unsafe extern "C" fn fmi3GetInt64(c: fmi3Instance, vr: *const fmi3ValueReference, nvr: usize, value: *mut fmi3Int64, nvalues: usize) -> fmi3Status {
+pub unsafe extern "C" fn fmi3GetInt32(
+    c: fmi3Instance,
+    vr: *const fmi3ValueReference,
+    nvr: usize,
+    value: *mut fmi3Int32,
+    nvalues: usize,
+) -> fmi3Status {
     unsafe {
-        get(c, "fmi3GetInt64", vr, nvr, value, nvalues, Access::Int64, |v, _| match v {
-            Value::Integer(x) => x,
-            _ => 0,
-        })
+        get(
+            c,
+            "fmi3GetInt32",
+            vr,
+            nvr,
+            value,
+            nvalues,
+            Access::Int32,
+            |v, _| match v {
+                Value::Integer(x) => x as i32,
+                _ => 0,
+            },
+        )
     }
 }
 
 #[unsafe(no_mangle)]
-pub unsafe extern "C" fn fmi3SetInt64(c: fmi3Instance, vr: *const fmi3ValueReference, nvr: usize, value: *const fmi3Int64, nvalues: usize) -> fmi3Status {
-    unsafe { set(c, "fmi3SetInt64", vr, nvr, value, nvalues, Access::Int64, |v| Ok(Value::Integer(v))) }
+pub unsafe extern "C" fn fmi3SetInt32(
+    c: fmi3Instance,
+    vr: *const fmi3ValueReference,
+    nvr: usize,
+    value: *const fmi3Int32,
+    nvalues: usize,
+) -> fmi3Status {
+    unsafe {
+        set(
+            c,
+            "fmi3SetInt32",
+            vr,
+            nvr,
+            value,
+            nvalues,
+            Access::Int32,
+            |v| Ok(Value::Integer(v.into())),
+        )
+    }
 }
 
 #[unsafe(no_mangle)]
-pub unsafe extern "C" fn fmi3GetBoolean(c: fmi3Instance, vr: *const fmi3ValueReference, nvr: usize, value: *mut fmi3Boolean, nvalues: usize) -> fmi3Status {
-    unsafe { get(c, "fmi3GetBoolean", vr, nvr, value, nvalues, Access::Boolean, |v, _| matches!(v, Value::Boolean(true))) }
+pub unsafe extern "C" fn fmi3GetInt64(
+    c: fmi3Instance,
+    vr: *const fmi3ValueReference,
+    nvr: usize,
+    value: *mut fmi3Int64,
+    nvalues: usize,
+) -> fmi3Status {
+    unsafe {
+        get(
+            c,
+            "fmi3GetInt64",
+            vr,
+            nvr,
+            value,
+            nvalues,
+            Access::Int64,
+            |v, _| match v {
+                Value::Integer(x) => x,
+                _ => 0,
+            },
+        )
+    }
 }
 
 #[unsafe(no_mangle)]
-pub unsafe extern "C" fn fmi3SetBoolean(c: fmi3Instance, vr: *const fmi3ValueReference, nvr: usize, value: *const fmi3Boolean, nvalues: usize) -> fmi3Status {
+pub unsafe extern "C" fn fmi3SetInt64(
+    c: fmi3Instance,
+    vr: *const fmi3ValueReference,
+    nvr: usize,
+    value: *const fmi3Int64,
+    nvalues: usize,
+) -> fmi3Status {
+    unsafe {
+        set(
+            c,
+            "fmi3SetInt64",
+            vr,
+            nvr,
+            value,
+            nvalues,
+            Access::Int64,
+            |v| Ok(Value::Integer(v)),
+        )
+    }
+}
+
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn fmi3GetBoolean(
+    c: fmi3Instance,
+    vr: *const fmi3ValueReference,
+    nvr: usize,
+    value: *mut fmi3Boolean,
+    nvalues: usize,
+) -> fmi3Status {
+    unsafe {
+        get(
+            c,
+            "fmi3GetBoolean",
+            vr,
+            nvr,
+            value,
+            nvalues,
+            Access::Boolean,
+            |v, _| matches!(v, Value::Boolean(true)),
+        )
+    }
+}
+
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn fmi3SetBoolean(
+    c: fmi3Instance,
+    vr: *const fmi3ValueReference,
+    nvr: usize,
+    value: *const fmi3Boolean,
+    nvalues: usize,
+) -> fmi3Status {
     // Read as bytes: a C bool other than 0/1 must not become an invalid Rust bool.
     let bytes = value as *const u8;
-    unsafe { set(c, "fmi3SetBoolean", vr, nvr, bytes, nvalues, Access::Boolean, |v| Ok(Value::Boolean(v != 0))) }
-}
-
-#[unsafe(no_mangle)]
-pub unsafe extern "C" fn fmi3GetString(c: fmi3Instance, vr: *const fmi3ValueReference, nvr: usize, value: *mut fmi3String, nvalues: usize) -> fmi3Status {
     unsafe {
-        get(c, "fmi3GetString", vr, nvr, value, nvalues, Access::String, |v, i| {
-            let s = match v {
-                Value::String(s) => s,
-                _ => String::new(),
-            };
-            i.strings.push(CString::new(s.replace('\0', "")).unwrap_or_default());
-            i.strings.last().expect("pushed").as_ptr()
-        })
+        set(
+            c,
+            "fmi3SetBoolean",
+            vr,
+            nvr,
+            bytes,
+            nvalues,
+            Access::Boolean,
+            |v| Ok(Value::Boolean(v != 0)),
+        )
     }
 }
 
 #[unsafe(no_mangle)]
-pub unsafe extern "C" fn fmi3SetString(c: fmi3Instance, vr: *const fmi3ValueReference, nvr: usize, value: *const fmi3String, nvalues: usize) -> fmi3Status {
-    unsafe { set(c, "fmi3SetString", vr, nvr, value, nvalues, Access::String, |v| Ok(Value::String(ffi::string(v, "values[i]")?))) }
+pub unsafe extern "C" fn fmi3GetString(
+    c: fmi3Instance,
+    vr: *const fmi3ValueReference,
+    nvr: usize,
+    value: *mut fmi3String,
+    nvalues: usize,
+) -> fmi3Status {
+    unsafe {
+        get(
+            c,
+            "fmi3GetString",
+            vr,
+            nvr,
+            value,
+            nvalues,
+            Access::String,
+            |v, i| {
+                let s = match v {
+                    Value::String(s) => s,
+                    _ => String::new(),
+                };
+                i.strings
+                    .push(CString::new(s.replace('\0', "")).unwrap_or_default());
+                i.strings.last().expect("pushed").as_ptr()
+            },
+        )
+    }
+}
+
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn fmi3SetString(
+    c: fmi3Instance,
+    vr: *const fmi3ValueReference,
+    nvr: usize,
+    value: *const fmi3String,
+    nvalues: usize,
+) -> fmi3Status {
+    unsafe {
+        set(
+            c,
+            "fmi3SetString",
+            vr,
+            nvr,
+            value,
+            nvalues,
+            Access::String,
+            |v| Ok(Value::String(ffi::string(v, "values[i]")?)),
+        )
+    }
 }
 
 #[unsafe(no_mangle)]
@@ -442,7 +688,18 @@ pub unsafe extern "C" fn fmi3GetBinary(
     value: *mut fmi3Binary,
     nvalues: usize,
 ) -> fmi3Status {
-    unsafe { get(c, "fmi3GetBinary", vr, nvr, value, nvalues, Access::None("Binary"), |_, _| std::ptr::null()) }
+    unsafe {
+        get(
+            c,
+            "fmi3GetBinary",
+            vr,
+            nvr,
+            value,
+            nvalues,
+            Access::None("Binary"),
+            |_, _| std::ptr::null(),
+        )
+    }
 }
 
 #[unsafe(no_mangle)]
@@ -454,31 +711,61 @@ pub unsafe extern "C" fn fmi3SetBinary(
     value: *const fmi3Binary,
     nvalues: usize,
 ) -> fmi3Status {
-    unsafe { set(c, "fmi3SetBinary", vr, nvr, value, nvalues, Access::None("Binary"), |_| Err(arg("no Binary variables"))) }
+    unsafe {
+        set(
+            c,
+            "fmi3SetBinary",
+            vr,
+            nvr,
+            value,
+            nvalues,
+            Access::None("Binary"),
+            |_| Err(arg("no Binary variables")),
+        )
+    }
 }
 
 const NO_CLOCKS: &str = "this FMU has no clocks";
 
 #[unsafe(no_mangle)]
-pub unsafe extern "C" fn fmi3GetClock(c: fmi3Instance, _vr: *const fmi3ValueReference, _nvr: usize, _values: *mut fmi3Clock) -> fmi3Status {
+pub unsafe extern "C" fn fmi3GetClock(
+    c: fmi3Instance,
+    _vr: *const fmi3ValueReference,
+    _nvr: usize,
+    _values: *mut fmi3Clock,
+) -> fmi3Status {
     unsafe { unsupported(c, "fmi3GetClock", NO_CLOCKS) }
 }
 
 #[unsafe(no_mangle)]
-pub unsafe extern "C" fn fmi3SetClock(c: fmi3Instance, _vr: *const fmi3ValueReference, _nvr: usize, _values: *const fmi3Clock) -> fmi3Status {
+pub unsafe extern "C" fn fmi3SetClock(
+    c: fmi3Instance,
+    _vr: *const fmi3ValueReference,
+    _nvr: usize,
+    _values: *const fmi3Clock,
+) -> fmi3Status {
     unsafe { unsupported(c, "fmi3SetClock", NO_CLOCKS) }
 }
 
 #[unsafe(no_mangle)]
-pub unsafe extern "C" fn fmi3GetNumberOfVariableDependencies(c: fmi3Instance, vr: fmi3ValueReference, nDependencies: *mut usize) -> fmi3Status {
+pub unsafe extern "C" fn fmi3GetNumberOfVariableDependencies(
+    c: fmi3Instance,
+    vr: fmi3ValueReference,
+    nDependencies: *mut usize,
+) -> fmi3Status {
     unsafe {
-        run(c, "fmi3GetNumberOfVariableDependencies", Call::Dependencies, |i| {
-            if nDependencies.is_null() {
-                return Err(arg("argument `nDependencies` is NULL"));
-            }
-            *nDependencies = i.dependencies(vr)?.len();
-            Ok(())
-        })
+        run(
+            c,
+            "fmi3GetNumberOfVariableDependencies",
+            Call::Dependencies,
+            |i| {
+                if nDependencies.is_null() {
+                    return Err(arg("argument `nDependencies` is NULL"));
+                }
+                *nDependencies = i.dependencies(vr)?.len();
+                Ok(())
+            },
+        )
     }
 }
 
@@ -496,11 +783,22 @@ pub unsafe extern "C" fn fmi3GetVariableDependencies(
         run(c, "fmi3GetVariableDependencies", Call::Dependencies, |i| {
             let deps = i.dependencies(dependent)?;
             if deps.len() != nDependencies {
-                return Err(arg(&format!("nDependencies = {nDependencies}, but the variable has {}", deps.len())));
+                return Err(arg(&format!(
+                    "nDependencies = {nDependencies}, but the variable has {}",
+                    deps.len()
+                )));
             }
-            let e1 = ffi::slice_mut(elementIndicesOfDependent, nDependencies, "elementIndicesOfDependent")?;
+            let e1 = ffi::slice_mut(
+                elementIndicesOfDependent,
+                nDependencies,
+                "elementIndicesOfDependent",
+            )?;
             let ind = ffi::slice_mut(independents, nDependencies, "independents")?;
-            let e2 = ffi::slice_mut(elementIndicesOfIndependents, nDependencies, "elementIndicesOfIndependents")?;
+            let e2 = ffi::slice_mut(
+                elementIndicesOfIndependents,
+                nDependencies,
+                "elementIndicesOfIndependents",
+            )?;
             let kinds = ffi::slice_mut(dependencyKinds, nDependencies, "dependencyKinds")?;
             for (k, vr) in deps.into_iter().enumerate() {
                 e1[k] = 0;
@@ -560,7 +858,11 @@ pub unsafe extern "C" fn fmi3FreeFMUState(c: fmi3Instance, state: *mut fmi3FMUSt
 }
 
 #[unsafe(no_mangle)]
-pub unsafe extern "C" fn fmi3SerializedFMUStateSize(c: fmi3Instance, state: fmi3FMUState, size: *mut usize) -> fmi3Status {
+pub unsafe extern "C" fn fmi3SerializedFMUStateSize(
+    c: fmi3Instance,
+    state: fmi3FMUState,
+    size: *mut usize,
+) -> fmi3Status {
     unsafe {
         run(c, "fmi3SerializedFMUStateSize", Call::Serialize, |i| {
             if state.is_null() || size.is_null() {
@@ -573,7 +875,12 @@ pub unsafe extern "C" fn fmi3SerializedFMUStateSize(c: fmi3Instance, state: fmi3
 }
 
 #[unsafe(no_mangle)]
-pub unsafe extern "C" fn fmi3SerializeFMUState(c: fmi3Instance, state: fmi3FMUState, serializedState: *mut fmi3Byte, size: usize) -> fmi3Status {
+pub unsafe extern "C" fn fmi3SerializeFMUState(
+    c: fmi3Instance,
+    state: fmi3FMUState,
+    serializedState: *mut fmi3Byte,
+    size: usize,
+) -> fmi3Status {
     unsafe {
         run(c, "fmi3SerializeFMUState", Call::Serialize, |i| {
             if state.is_null() {
@@ -581,7 +888,10 @@ pub unsafe extern "C" fn fmi3SerializeFMUState(c: fmi3Instance, state: fmi3FMUSt
             }
             let blob = i.serialize(&mut *(state as *mut Snapshot));
             if size != blob.len() {
-                return Err(arg(&format!("size is {size}, the serialized state has {} bytes", blob.len())));
+                return Err(arg(&format!(
+                    "size is {size}, the serialized state has {} bytes",
+                    blob.len()
+                )));
             }
             ffi::slice_mut(serializedState, size, "serializedState")?.copy_from_slice(blob);
             Ok(())
@@ -590,7 +900,12 @@ pub unsafe extern "C" fn fmi3SerializeFMUState(c: fmi3Instance, state: fmi3FMUSt
 }
 
 #[unsafe(no_mangle)]
-pub unsafe extern "C" fn fmi3DeserializeFMUState(c: fmi3Instance, serializedState: *const fmi3Byte, size: usize, state: *mut fmi3FMUState) -> fmi3Status {
+pub unsafe extern "C" fn fmi3DeserializeFMUState(
+    c: fmi3Instance,
+    serializedState: *const fmi3Byte,
+    size: usize,
+    state: *mut fmi3FMUState,
+) -> fmi3Status {
     unsafe {
         run(c, "fmi3DeserializeFMUState", Call::Deserialize, |i| {
             if state.is_null() {
@@ -620,19 +935,24 @@ pub unsafe extern "C" fn fmi3GetDirectionalDerivative(
     nSensitivity: usize,
 ) -> fmi3Status {
     unsafe {
-        run(c, "fmi3GetDirectionalDerivative", Call::DirectionalDerivative, |i| {
-            if nSeed != nKnowns || nSensitivity != nUnknowns {
-                return Err(arg(&format!(
-                    "nSeed = {nSeed} must equal nKnowns = {nKnowns} and nSensitivity = {nSensitivity} nUnknowns = {nUnknowns}"
-                )));
-            }
-            let u = ffi::slice(unknowns, nUnknowns, "unknowns")?;
-            let k = ffi::slice(knowns, nKnowns, "knowns")?;
-            let s = ffi::slice(seed, nSeed, "seed")?;
-            let out = ffi::slice_mut(sensitivity, nSensitivity, "sensitivity")?;
-            out.copy_from_slice(&i.directional_derivative(u, k, s)?);
-            Ok(())
-        })
+        run(
+            c,
+            "fmi3GetDirectionalDerivative",
+            Call::DirectionalDerivative,
+            |i| {
+                if nSeed != nKnowns || nSensitivity != nUnknowns {
+                    return Err(arg(&format!(
+                        "nSeed = {nSeed} must equal nKnowns = {nKnowns} and nSensitivity = {nSensitivity} nUnknowns = {nUnknowns}"
+                    )));
+                }
+                let u = ffi::slice(unknowns, nUnknowns, "unknowns")?;
+                let k = ffi::slice(knowns, nKnowns, "knowns")?;
+                let s = ffi::slice(seed, nSeed, "seed")?;
+                let out = ffi::slice_mut(sensitivity, nSensitivity, "sensitivity")?;
+                out.copy_from_slice(&i.directional_derivative(u, k, s)?);
+                Ok(())
+            },
+        )
     }
 }
 
@@ -648,7 +968,13 @@ pub unsafe extern "C" fn fmi3GetAdjointDerivative(
     _sensitivity: *mut fmi3Float64,
     _nSensitivity: usize,
 ) -> fmi3Status {
-    unsafe { unsupported(c, "fmi3GetAdjointDerivative", "adjoint derivatives are not provided (providesAdjointDerivatives=\"false\")") }
+    unsafe {
+        unsupported(
+            c,
+            "fmi3GetAdjointDerivative",
+            "adjoint derivatives are not provided (providesAdjointDerivatives=\"false\")",
+        )
+    }
 }
 
 const NO_CONFIG: &str = "this FMU has no structural parameters (no configuration mode)";
@@ -687,7 +1013,12 @@ pub unsafe extern "C" fn fmi3GetIntervalFraction(
 }
 
 #[unsafe(no_mangle)]
-pub unsafe extern "C" fn fmi3GetShiftDecimal(c: fmi3Instance, _vr: *const fmi3ValueReference, _nvr: usize, _shifts: *mut fmi3Float64) -> fmi3Status {
+pub unsafe extern "C" fn fmi3GetShiftDecimal(
+    c: fmi3Instance,
+    _vr: *const fmi3ValueReference,
+    _nvr: usize,
+    _shifts: *mut fmi3Float64,
+) -> fmi3Status {
     unsafe { unsupported(c, "fmi3GetShiftDecimal", NO_CLOCKS) }
 }
 
@@ -703,7 +1034,12 @@ pub unsafe extern "C" fn fmi3GetShiftFraction(
 }
 
 #[unsafe(no_mangle)]
-pub unsafe extern "C" fn fmi3SetIntervalDecimal(c: fmi3Instance, _vr: *const fmi3ValueReference, _nvr: usize, _intervals: *const fmi3Float64) -> fmi3Status {
+pub unsafe extern "C" fn fmi3SetIntervalDecimal(
+    c: fmi3Instance,
+    _vr: *const fmi3ValueReference,
+    _nvr: usize,
+    _intervals: *const fmi3Float64,
+) -> fmi3Status {
     unsafe { unsupported(c, "fmi3SetIntervalDecimal", NO_CLOCKS) }
 }
 
@@ -719,7 +1055,12 @@ pub unsafe extern "C" fn fmi3SetIntervalFraction(
 }
 
 #[unsafe(no_mangle)]
-pub unsafe extern "C" fn fmi3SetShiftDecimal(c: fmi3Instance, _vr: *const fmi3ValueReference, _nvr: usize, _shifts: *const fmi3Float64) -> fmi3Status {
+pub unsafe extern "C" fn fmi3SetShiftDecimal(
+    c: fmi3Instance,
+    _vr: *const fmi3ValueReference,
+    _nvr: usize,
+    _shifts: *const fmi3Float64,
+) -> fmi3Status {
     unsafe { unsupported(c, "fmi3SetShiftDecimal", NO_CLOCKS) }
 }
 
@@ -777,43 +1118,75 @@ pub unsafe extern "C" fn fmi3SetTime(c: fmi3Instance, _time: fmi3Float64) -> fmi
 }
 
 #[unsafe(no_mangle)]
-pub unsafe extern "C" fn fmi3SetContinuousStates(c: fmi3Instance, _x: *const fmi3Float64, _nx: usize) -> fmi3Status {
+pub unsafe extern "C" fn fmi3SetContinuousStates(
+    c: fmi3Instance,
+    _x: *const fmi3Float64,
+    _nx: usize,
+) -> fmi3Status {
     unsafe { unsupported(c, "fmi3SetContinuousStates", NOT_ME) }
 }
 
 #[unsafe(no_mangle)]
-pub unsafe extern "C" fn fmi3GetContinuousStateDerivatives(c: fmi3Instance, _d: *mut fmi3Float64, _nx: usize) -> fmi3Status {
+pub unsafe extern "C" fn fmi3GetContinuousStateDerivatives(
+    c: fmi3Instance,
+    _d: *mut fmi3Float64,
+    _nx: usize,
+) -> fmi3Status {
     unsafe { unsupported(c, "fmi3GetContinuousStateDerivatives", NOT_ME) }
 }
 
 #[unsafe(no_mangle)]
-pub unsafe extern "C" fn fmi3GetEventIndicators(c: fmi3Instance, _e: *mut fmi3Float64, _n: usize) -> fmi3Status {
+pub unsafe extern "C" fn fmi3GetEventIndicators(
+    c: fmi3Instance,
+    _e: *mut fmi3Float64,
+    _n: usize,
+) -> fmi3Status {
     unsafe { unsupported(c, "fmi3GetEventIndicators", NOT_ME) }
 }
 
 #[unsafe(no_mangle)]
-pub unsafe extern "C" fn fmi3GetContinuousStates(c: fmi3Instance, _x: *mut fmi3Float64, _nx: usize) -> fmi3Status {
+pub unsafe extern "C" fn fmi3GetContinuousStates(
+    c: fmi3Instance,
+    _x: *mut fmi3Float64,
+    _nx: usize,
+) -> fmi3Status {
     unsafe { unsupported(c, "fmi3GetContinuousStates", NOT_ME) }
 }
 
 #[unsafe(no_mangle)]
-pub unsafe extern "C" fn fmi3GetNominalsOfContinuousStates(c: fmi3Instance, _n: *mut fmi3Float64, _nx: usize) -> fmi3Status {
+pub unsafe extern "C" fn fmi3GetNominalsOfContinuousStates(
+    c: fmi3Instance,
+    _n: *mut fmi3Float64,
+    _nx: usize,
+) -> fmi3Status {
     unsafe { unsupported(c, "fmi3GetNominalsOfContinuousStates", NOT_ME) }
 }
 
 #[unsafe(no_mangle)]
-pub unsafe extern "C" fn fmi3GetNumberOfEventIndicators(c: fmi3Instance, _n: *mut usize) -> fmi3Status {
+pub unsafe extern "C" fn fmi3GetNumberOfEventIndicators(
+    c: fmi3Instance,
+    _n: *mut usize,
+) -> fmi3Status {
     unsafe { unsupported(c, "fmi3GetNumberOfEventIndicators", NOT_ME) }
 }
 
 #[unsafe(no_mangle)]
-pub unsafe extern "C" fn fmi3GetNumberOfContinuousStates(c: fmi3Instance, _n: *mut usize) -> fmi3Status {
+pub unsafe extern "C" fn fmi3GetNumberOfContinuousStates(
+    c: fmi3Instance,
+    _n: *mut usize,
+) -> fmi3Status {
     unsafe { unsupported(c, "fmi3GetNumberOfContinuousStates", NOT_ME) }
 }
 
 #[unsafe(no_mangle)]
 pub unsafe extern "C" fn fmi3EnterStepMode(c: fmi3Instance) -> fmi3Status {
-    unsafe { unsupported(c, "fmi3EnterStepMode", "without event mode the instance is in step mode after fmi3ExitInitializationMode") }
+    unsafe {
+        unsupported(
+            c,
+            "fmi3EnterStepMode",
+            "without event mode the instance is in step mode after fmi3ExitInitializationMode",
+        )
+    }
 }
 
 #[unsafe(no_mangle)]
@@ -825,7 +1198,13 @@ pub unsafe extern "C" fn fmi3GetOutputDerivatives(
     _values: *mut fmi3Float64,
     _nValues: usize,
 ) -> fmi3Status {
-    unsafe { unsupported(c, "fmi3GetOutputDerivatives", "output derivatives are not provided (maxOutputDerivativeOrder=\"0\")") }
+    unsafe {
+        unsupported(
+            c,
+            "fmi3GetOutputDerivatives",
+            "output derivatives are not provided (maxOutputDerivativeOrder=\"0\")",
+        )
+    }
 }
 
 #[unsafe(no_mangle)]
@@ -852,8 +1231,18 @@ pub unsafe extern "C" fn fmi3DoStep(
 }
 
 #[unsafe(no_mangle)]
-pub unsafe extern "C" fn fmi3ActivateModelPartition(c: fmi3Instance, _clockReference: fmi3ValueReference, _activationTime: fmi3Float64) -> fmi3Status {
-    unsafe { unsupported(c, "fmi3ActivateModelPartition", "Scheduled Execution is not supported by this FMU") }
+pub unsafe extern "C" fn fmi3ActivateModelPartition(
+    c: fmi3Instance,
+    _clockReference: fmi3ValueReference,
+    _activationTime: fmi3Float64,
+) -> fmi3Status {
+    unsafe {
+        unsupported(
+            c,
+            "fmi3ActivateModelPartition",
+            "Scheduled Execution is not supported by this FMU",
+        )
+    }
 }
 
 /// Make the next `fmi3DoStep` of `c` panic inside the boundary (tests of the panic guard).

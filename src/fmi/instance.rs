@@ -228,7 +228,10 @@ impl Instance {
             panic_on_next_step: false,
             strings: Vec::new(),
         };
-        inst.log(Level::Info, &format!("instantiated, resources {:?}", inst.resources));
+        inst.log(
+            Level::Info,
+            &format!("instantiated, resources {:?}", inst.resources),
+        );
         Ok(inst)
     }
 
@@ -261,10 +264,18 @@ impl Instance {
 
     /// Run `f` as the FMI function `func`: check the mode, catch panics, log errors. Returns
     /// `None` when the function failed (the error is logged).
-    pub fn call<R>(&mut self, func: &str, call: Call, f: impl FnOnce(&mut Instance) -> Result<R>) -> Option<R> {
+    pub fn call<R>(
+        &mut self,
+        func: &str,
+        call: Call,
+        f: impl FnOnce(&mut Instance) -> Result<R>,
+    ) -> Option<R> {
         if call.allowed() & self.mode as u8 == 0 {
             let e = if call == Call::Unsupported {
-                err(ErrorKind::CallOrder, "this function is not supported by this FMU")
+                err(
+                    ErrorKind::CallOrder,
+                    "this function is not supported by this FMU",
+                )
             } else if self.mode == Mode::Poisoned {
                 order("the instance is unusable after an internal error; reset or free it")
             } else {
@@ -282,7 +293,10 @@ impl Instance {
             Err(payload) => {
                 self.mode = Mode::Poisoned;
                 let m = crate::ffi::panic_message(&*payload);
-                self.log(Level::Error, &format!("{func}: internal error (panic caught): {m}"));
+                self.log(
+                    Level::Error,
+                    &format!("{func}: internal error (panic caught): {m}"),
+                );
                 None
             }
         }
@@ -302,12 +316,18 @@ impl Instance {
     /// `SetDebugLogging`: an empty category list applies to all categories.
     pub fn set_debug_logging(&mut self, on: bool, categories: &[String]) -> Result<()> {
         let names = super::model_description::LOG_CATEGORIES.map(|c| c.0);
-        let mut enabled = if categories.is_empty() { [true; 3] } else { [false; 3] };
+        let mut enabled = if categories.is_empty() {
+            [true; 3]
+        } else {
+            [false; 3]
+        };
         for c in categories {
-            let k = names
-                .iter()
-                .position(|n| n == c)
-                .ok_or_else(|| err(ErrorKind::InvalidInput, format!("unknown log category {c:?}; known: {}", names.join(", "))))?;
+            let k = names.iter().position(|n| n == c).ok_or_else(|| {
+                err(
+                    ErrorKind::InvalidInput,
+                    format!("unknown log category {c:?}; known: {}", names.join(", ")),
+                )
+            })?;
             enabled[k] = true;
         }
         self.logging_on = on;
@@ -318,11 +338,17 @@ impl Instance {
     /// `SetupExperiment` / the time arguments of FMI 3 `EnterInitializationMode`.
     pub fn setup_experiment(&mut self, start: f64, stop: Option<f64>) -> Result<()> {
         if !start.is_finite() {
-            return Err(err(ErrorKind::InvalidInput, format!("start time {start} is not finite")));
+            return Err(err(
+                ErrorKind::InvalidInput,
+                format!("start time {start} is not finite"),
+            ));
         }
         if let Some(s) = stop {
             if !(s.is_finite() && s >= start) {
-                return Err(err(ErrorKind::InvalidInput, format!("stop time {s} is not a finite time after the start time {start}")));
+                return Err(err(
+                    ErrorKind::InvalidInput,
+                    format!("stop time {s} is not a finite time after the start time {start}"),
+                ));
             }
         }
         self.start_time = start;
@@ -401,13 +427,20 @@ impl Instance {
     }
 
     fn lookup(&self, vr: u32, access: Access) -> Result<&'static super::variables::Variable> {
-        let v = Table::get()
-            .by_vr(vr)
-            .ok_or_else(|| err(ErrorKind::InvalidInput, format!("unknown value reference {vr}")))?;
+        let v = Table::get().by_vr(vr).ok_or_else(|| {
+            err(
+                ErrorKind::InvalidInput,
+                format!("unknown value reference {vr}"),
+            )
+        })?;
         if !access.accepts(v.kind) {
             return Err(err(
                 ErrorKind::InvalidInput,
-                format!("value reference {vr} (`{}`) is not a variable of type {}", v.name, access.name()),
+                format!(
+                    "value reference {vr} (`{}`) is not a variable of type {}",
+                    v.name,
+                    access.name()
+                ),
             ));
         }
         Ok(v)
@@ -415,7 +448,10 @@ impl Instance {
 
     /// Typed getter for the value references `vrs`.
     pub fn get(&mut self, vrs: &[u32], access: Access) -> Result<Vec<Value>> {
-        let vars = vrs.iter().map(|&vr| self.lookup(vr, access)).collect::<Result<Vec<_>>>()?;
+        let vars = vrs
+            .iter()
+            .map(|&vr| self.lookup(vr, access))
+            .collect::<Result<Vec<_>>>()?;
         let mut out = Vec::with_capacity(vars.len());
         for v in vars {
             out.push(match v.binding {
@@ -452,7 +488,10 @@ impl Instance {
                         _ => unreachable!("inputs are real"),
                     };
                     if !x.is_finite() {
-                        return Err(err(ErrorKind::InvalidInput, format!("input `{}` = {x} is not finite", v.name)));
+                        return Err(err(
+                            ErrorKind::InvalidInput,
+                            format!("input `{}` = {x} is not finite", v.name),
+                        ));
                     }
                     f.set(&mut inputs, x);
                     ins = true;
@@ -481,7 +520,9 @@ impl Instance {
         if !(t.is_finite() && h.is_finite() && h > 0.0) {
             return Err(err(
                 ErrorKind::InvalidInput,
-                format!("communication step from t = {t} with h = {h}: needs a finite t and a finite h > 0"),
+                format!(
+                    "communication step from t = {t} with h = {h}: needs a finite t and a finite h > 0"
+                ),
             ));
         }
         let tol = 1e-9 * (1.0 + self.time.abs());
@@ -497,7 +538,10 @@ impl Instance {
         let end = t + h;
         if let Some(stop) = self.stop_time {
             if end > stop + 1e-9 * (1.0 + stop.abs()) {
-                return Err(err(ErrorKind::InvalidInput, format!("step to t = {end} goes past the stop time {stop}")));
+                return Err(err(
+                    ErrorKind::InvalidInput,
+                    format!("step to t = {end} goes past the stop time {stop}"),
+                ));
             }
         }
         let start = self.start_time;
@@ -525,9 +569,17 @@ impl Instance {
 
     /// The derivatives of the outputs `unknowns` with respect to the inputs `knowns` times the
     /// seed. Only `input.<dof>.acceleration` knowns are supported.
-    pub fn directional_derivative(&mut self, unknowns: &[u32], knowns: &[u32], seed: &[f64]) -> Result<Vec<f64>> {
+    pub fn directional_derivative(
+        &mut self,
+        unknowns: &[u32],
+        knowns: &[u32],
+        seed: &[f64],
+    ) -> Result<Vec<f64>> {
         if knowns.len() != seed.len() {
-            return Err(err(ErrorKind::InvalidInput, format!("{} knowns but {} seed values", knowns.len(), seed.len())));
+            return Err(err(
+                ErrorKind::InvalidInput,
+                format!("{} knowns but {} seed values", knowns.len(), seed.len()),
+            ));
         }
         let table = Table::get();
         let mut ks = Vec::new();
@@ -537,35 +589,67 @@ impl Instance {
                 Some((v, _)) => {
                     return Err(err(
                         ErrorKind::InvalidInput,
-                        format!("derivatives are provided with respect to input.<dof>.acceleration only, not `{}`", v.name),
+                        format!(
+                            "derivatives are provided with respect to input.<dof>.acceleration only, not `{}`",
+                            v.name
+                        ),
                     ));
                 }
-                None => return Err(err(ErrorKind::InvalidInput, format!("unknown value reference {vr}"))),
+                None => {
+                    return Err(err(
+                        ErrorKind::InvalidInput,
+                        format!("unknown value reference {vr}"),
+                    ));
+                }
             }
         }
         let mut us = Vec::new();
         for &vr in unknowns {
             match table.by_vr(vr).map(|v| (v, v.binding)) {
                 Some((_, Binding::Output(o))) => us.push(o),
-                Some((v, _)) => return Err(err(ErrorKind::InvalidInput, format!("`{}` is not an output", v.name))),
-                None => return Err(err(ErrorKind::InvalidInput, format!("unknown value reference {vr}"))),
+                Some((v, _)) => {
+                    return Err(err(
+                        ErrorKind::InvalidInput,
+                        format!("`{}` is not an output", v.name),
+                    ));
+                }
+                None => {
+                    return Err(err(
+                        ErrorKind::InvalidInput,
+                        format!("unknown value reference {vr}"),
+                    ));
+                }
             }
         }
         let modes = self.config.motion.map(|m| m.mode == MotionMode::Input);
         let jac = self.sim()?.force_acceleration_jacobian();
         Ok(us
             .iter()
-            .map(|o| ks.iter().zip(seed).map(|(&j, s)| o.acceleration_derivative(&jac, j, modes[j]) * s).sum())
+            .map(|o| {
+                ks.iter()
+                    .zip(seed)
+                    .map(|(&j, s)| o.acceleration_derivative(&jac, j, modes[j]) * s)
+                    .sum()
+            })
             .collect())
     }
 
     /// FMI 3 `GetVariableDependencies`: the value references `vr` depends on directly.
     pub fn dependencies(&self, vr: u32) -> Result<Vec<u32>> {
         let t = Table::get();
-        let v = t.by_vr(vr).ok_or_else(|| err(ErrorKind::InvalidInput, format!("unknown value reference {vr}")))?;
+        let v = t.by_vr(vr).ok_or_else(|| {
+            err(
+                ErrorKind::InvalidInput,
+                format!("unknown value reference {vr}"),
+            )
+        })?;
         Ok(match v.binding {
             Binding::Output(o) => {
-                let mut d: Vec<u32> = o.direct_dependencies().into_iter().map(|f| t.input(f).vr).collect();
+                let mut d: Vec<u32> = o
+                    .direct_dependencies()
+                    .into_iter()
+                    .map(|f| t.input(f).vr)
+                    .collect();
                 d.sort_unstable();
                 d
             }
@@ -586,7 +670,11 @@ impl Instance {
             start_time: self.start_time,
             stop_time: self.stop_time,
             time: self.time,
-            sim: if self.sim_stale { None } else { self.sim.clone() },
+            sim: if self.sim_stale {
+                None
+            } else {
+                self.sim.clone()
+            },
             blob: None,
         })
     }
@@ -647,7 +735,9 @@ fn resolve(config: &Config, resources: Option<&Path>) -> Result<Config> {
                     "parameter `section.offsets_file` = {:?}: no such file {} (a relative path resolves in the resources folder {})",
                     p,
                     full.display(),
-                    resources.map(|r| r.display().to_string()).unwrap_or_else(|| "(none given)".into())
+                    resources
+                        .map(|r| r.display().to_string())
+                        .unwrap_or_else(|| "(none given)".into())
                 ),
             ));
         }
@@ -688,7 +778,13 @@ fn encode(s: &Snapshot) -> Vec<u8> {
         }
     }
     let i = &s.inputs;
-    for x in i.position.iter().chain(&i.velocity).chain(&i.acceleration).chain(&i.external) {
+    for x in i
+        .position
+        .iter()
+        .chain(&i.velocity)
+        .chain(&i.acceleration)
+        .chain(&i.external)
+    {
         put_f64(&mut v, *x);
     }
     match &s.sim {
@@ -711,7 +807,10 @@ struct Reader<'a> {
 }
 
 fn bad(m: impl Into<String>) -> Error {
-    err(ErrorKind::State, format!("serialized FMU state rejected: {}", m.into()))
+    err(
+        ErrorKind::State,
+        format!("serialized FMU state rejected: {}", m.into()),
+    )
 }
 
 impl Reader<'_> {
@@ -727,7 +826,9 @@ impl Reader<'_> {
         Ok(self.take(1)?[0])
     }
     fn u64(&mut self) -> Result<u64> {
-        Ok(u64::from_le_bytes(self.take(8)?.try_into().expect("8 bytes")))
+        Ok(u64::from_le_bytes(
+            self.take(8)?.try_into().expect("8 bytes"),
+        ))
     }
     fn f64(&mut self) -> Result<f64> {
         Ok(f64::from_bits(self.u64()?))
@@ -745,10 +846,14 @@ fn decode(blob: &[u8]) -> Result<Snapshot> {
     let mut r = Reader { b: body, at: 8 };
     let version = u32::from_le_bytes(r.take(4)?.try_into().expect("4 bytes"));
     if version != STATE_VERSION {
-        return Err(bad(format!("format version {version}, this binary reads version {STATE_VERSION}")));
+        return Err(bad(format!(
+            "format version {version}, this binary reads version {STATE_VERSION}"
+        )));
     }
     if r.u64()? != token_hash() {
-        return Err(bad("written by a different model or version of accpot (instantiation token differs)"));
+        return Err(bad(
+            "written by a different model or version of accpot (instantiation token differs)",
+        ));
     }
     let mode = match r.u8()? {
         1 => Mode::Instantiated,
@@ -770,11 +875,13 @@ fn decode(blob: &[u8]) -> Result<Snapshot> {
                 Value::Boolean(_) => Value::Boolean(r.u8()? != 0),
                 Value::String(_) => {
                     let n = r.u64()? as usize;
-                    let t = std::str::from_utf8(r.take(n)?).map_err(|_| bad("a string parameter is not UTF-8"))?;
+                    let t = std::str::from_utf8(r.take(n)?)
+                        .map_err(|_| bad("a string parameter is not UTF-8"))?;
                     Value::String(t.to_string())
                 }
             };
-            Param::set(p, &mut config, &var.name, value).map_err(|e| bad(e.message().to_string()))?;
+            Param::set(p, &mut config, &var.name, value)
+                .map_err(|e| bad(e.message().to_string()))?;
         }
     }
     let mut inputs = Inputs::default();
@@ -833,7 +940,10 @@ mod tests {
     #[test]
     fn calls_out_of_order_fail_and_are_logged() {
         let (mut i, log) = instance();
-        assert!(i.call("fmi2DoStep", Call::DoStep, |i| i.do_step(0.0, 0.1)).is_none());
+        assert!(
+            i.call("fmi2DoStep", Call::DoStep, |i| i.do_step(0.0, 0.1))
+                .is_none()
+        );
         assert!(log.lock().unwrap()[0].contains("not allowed in Instantiated"));
         assert_eq!(i.mode(), Mode::Instantiated);
     }
@@ -841,13 +951,25 @@ mod tests {
     #[test]
     fn a_panic_poisons_the_instance() {
         let (mut i, log) = instance();
-        i.call("x", Call::EnterInitializationMode, |i| i.enter_initialization_mode()).unwrap();
-        i.call("x", Call::ExitInitializationMode, |i| i.exit_initialization_mode()).unwrap();
+        i.call("x", Call::EnterInitializationMode, |i| {
+            i.enter_initialization_mode()
+        })
+        .unwrap();
+        i.call("x", Call::ExitInitializationMode, |i| {
+            i.exit_initialization_mode()
+        })
+        .unwrap();
         i.panic_on_next_step();
-        assert!(i.call("fmi2DoStep", Call::DoStep, |i| i.do_step(0.0, 0.1)).is_none());
+        assert!(
+            i.call("fmi2DoStep", Call::DoStep, |i| i.do_step(0.0, 0.1))
+                .is_none()
+        );
         assert_eq!(i.mode(), Mode::Poisoned);
         assert!(log.lock().unwrap().last().unwrap().contains("panic caught"));
-        assert!(i.call("fmi2GetReal", Call::Get, |i| i.get(&[2000], Access::Real)).is_none());
+        assert!(
+            i.call("fmi2GetReal", Call::Get, |i| i.get(&[2000], Access::Real))
+                .is_none()
+        );
         assert!(i.call("fmi2Reset", Call::Reset, |i| i.reset()).is_some());
     }
 
@@ -858,10 +980,18 @@ mod tests {
         let blob = i.serialize(&mut s).to_vec();
         assert!(i.deserialize(&blob).is_ok());
         for cut in [0, 7, 20, blob.len() - 1] {
-            assert_eq!(i.deserialize(&blob[..cut]).unwrap_err().kind(), ErrorKind::State);
+            assert_eq!(
+                i.deserialize(&blob[..cut]).unwrap_err().kind(),
+                ErrorKind::State
+            );
         }
         let mut flipped = blob.clone();
         flipped[30] ^= 1;
-        assert!(i.deserialize(&flipped).unwrap_err().message().contains("checksum"));
+        assert!(
+            i.deserialize(&flipped)
+                .unwrap_err()
+                .message()
+                .contains("checksum")
+        );
     }
 }

@@ -69,7 +69,10 @@ mod tests {
     fn resource_uris_of_the_masters_decode() {
         let p = |s: &str| path_from_file_uri(s).map(|p| p.display().to_string());
         assert_eq!(p("file:///tmp/x/resources").unwrap(), "/tmp/x/resources");
-        assert_eq!(p("file:////tmp/ecos/resources").unwrap(), "/tmp/ecos/resources");
+        assert_eq!(
+            p("file:////tmp/ecos/resources").unwrap(),
+            "/tmp/ecos/resources"
+        );
         assert_eq!(p("file:/tmp/a%20b").unwrap(), "/tmp/a b");
         assert_eq!(p("file://localhost/tmp/r/").unwrap(), "/tmp/r/");
         assert_eq!(p("/tmp/plain").unwrap(), "/tmp/plain");

@@ -13,7 +13,10 @@ pub const MODEL_IDENTIFIER: &str = "accpot";
 
 /// The log categories the FMU uses.
 pub const LOG_CATEGORIES: [(&str, &str); 3] = [
-    ("logEvents", "Lifecycle: instantiation, initialization, termination, state handling"),
+    (
+        "logEvents",
+        "Lifecycle: instantiation, initialization, termination, state handling",
+    ),
     ("logStatusWarning", "Warnings"),
     ("logStatusError", "Errors (always reported)"),
 ];
@@ -94,7 +97,11 @@ fn unit_definitions() -> String {
                 let _ = write!(base, " {n}=\"{e}\"");
             }
         }
-        let _ = writeln!(s, "    <Unit name=\"{}\"><BaseUnit{base}/></Unit>", esc(u.name));
+        let _ = writeln!(
+            s,
+            "    <Unit name=\"{}\"><BaseUnit{base}/></Unit>",
+            esc(u.name)
+        );
     }
     s.push_str("  </UnitDefinitions>\n");
     s
@@ -120,7 +127,11 @@ fn default_experiment() -> String {
 fn dependencies(t: &Table, v: &Variable) -> Vec<u32> {
     match v.binding {
         Binding::Output(o) => {
-            let mut d: Vec<u32> = o.direct_dependencies().into_iter().map(|f| t.input(f).vr).collect();
+            let mut d: Vec<u32> = o
+                .direct_dependencies()
+                .into_iter()
+                .map(|f| t.input(f).vr)
+                .collect();
             d.sort_unstable();
             d
         }
@@ -156,7 +167,11 @@ fn fmi2() -> String {
     s.push_str(&unit_definitions());
     s.push_str("  <TypeDefinitions>\n");
     for e in EnumType::ALL {
-        let _ = writeln!(s, "    <SimpleType name=\"{}\">\n      <Enumeration>", e.type_name());
+        let _ = writeln!(
+            s,
+            "    <SimpleType name=\"{}\">\n      <Enumeration>",
+            e.type_name()
+        );
         for (k, item) in e.items().iter().enumerate() {
             let _ = writeln!(s, "        <Item name=\"{item}\" value=\"{}\"/>", k + 1);
         }
@@ -189,13 +204,18 @@ fn fmi2() -> String {
             .unwrap_or_default();
         let elem = match v.kind {
             Kind::Real => {
-                let unit = v.unit.map(|u| format!(" unit=\"{}\"", esc(u.name))).unwrap_or_default();
+                let unit = v
+                    .unit
+                    .map(|u| format!(" unit=\"{}\"", esc(u.name)))
+                    .unwrap_or_default();
                 format!("<Real{unit}{start}{}/>", range_attrs(v))
             }
             Kind::Integer => format!("<Integer{start}{}/>", range_attrs(v)),
             Kind::Boolean => format!("<Boolean{start}/>"),
             Kind::String => format!("<String{start}/>"),
-            Kind::Enumeration(e) => format!("<Enumeration declaredType=\"{}\"{start}/>", e.type_name()),
+            Kind::Enumeration(e) => {
+                format!("<Enumeration declaredType=\"{}\"{start}/>", e.type_name())
+            }
         };
         let _ = writeln!(s, "      {elem}\n    </ScalarVariable>");
     }
@@ -204,7 +224,10 @@ fn fmi2() -> String {
     let mut outputs = Vec::new();
     for (i, v) in vars.iter().enumerate() {
         if v.causality == Causality::Output {
-            let deps: Vec<String> = dependencies(t, v).into_iter().map(|vr| index_of(vr).to_string()).collect();
+            let deps: Vec<String> = dependencies(t, v)
+                .into_iter()
+                .map(|vr| index_of(vr).to_string())
+                .collect();
             let kinds = vec!["dependent"; deps.len()].join(" ");
             let _ = writeln!(
                 s,
@@ -296,9 +319,16 @@ fn fmi3() -> String {
         let _ = writeln!(s, "    {line}");
     }
     s.push_str("  </ModelVariables>\n  <ModelStructure>\n");
-    let outputs: Vec<&Variable> = t.variables.iter().filter(|v| v.causality == Causality::Output).collect();
+    let outputs: Vec<&Variable> = t
+        .variables
+        .iter()
+        .filter(|v| v.causality == Causality::Output)
+        .collect();
     for v in &outputs {
-        let deps: Vec<String> = dependencies(t, v).into_iter().map(|vr| vr.to_string()).collect();
+        let deps: Vec<String> = dependencies(t, v)
+            .into_iter()
+            .map(|vr| vr.to_string())
+            .collect();
         let kinds = vec!["dependent"; deps.len()].join(" ");
         let _ = writeln!(
             s,
@@ -329,7 +359,11 @@ mod tests {
                     assert!(!xml.contains("name=\"time\""));
                     continue;
                 }
-                assert!(xml.contains(&format!("name=\"{}\"", var.name)), "{}", var.name);
+                assert!(
+                    xml.contains(&format!("name=\"{}\"", var.name)),
+                    "{}",
+                    var.name
+                );
             }
         }
     }

@@ -31,7 +31,14 @@ pub struct Unit {
     pub rad: i32,
 }
 
-const fn unit(name: &'static str, type_name: &'static str, kg: i32, m: i32, s: i32, rad: i32) -> Unit {
+const fn unit(
+    name: &'static str,
+    type_name: &'static str,
+    kg: i32,
+    m: i32,
+    s: i32,
+    rad: i32,
+) -> Unit {
     Unit {
         name,
         type_name,
@@ -304,8 +311,11 @@ impl Param {
         };
         match self {
             Param::Shape => {
-                c.section.shape = [SectionShape::Circle, SectionShape::Box, SectionShape::Offsets]
-                    [choice(&v, EnumType::Shape)?]
+                c.section.shape = [
+                    SectionShape::Circle,
+                    SectionShape::Box,
+                    SectionShape::Offsets,
+                ][choice(&v, EnumType::Shape)?]
             }
             Param::Radius => c.section.radius = real(&v)?,
             Param::Beam => c.section.beam = real(&v)?,
@@ -571,7 +581,15 @@ impl Builder {
         });
     }
 
-    fn param(&mut self, name: &str, kind: Kind, unit: Option<Unit>, range: (f64, f64), d: &str, p: Param) {
+    fn param(
+        &mut self,
+        name: &str,
+        kind: Kind,
+        unit: Option<Unit>,
+        range: (f64, f64),
+        d: &str,
+        p: Param,
+    ) {
         let r = |x: f64| if x.is_finite() { Some(x) } else { None };
         self.add(
             name.into(),
@@ -604,10 +622,38 @@ fn build() -> Table {
     };
     use Kind::{Boolean, Enumeration, Integer, Real};
     let sh = Enumeration(EnumType::Shape);
-    b.param("section.shape", sh, None, ANY, "Shape of the section: circle, box or offsets", Param::Shape);
-    b.param("section.radius", Real, Some(M), (0.0, 1e4), "Circle radius", Param::Radius);
-    b.param("section.beam", Real, Some(M), (0.0, 1e4), "Box beam", Param::Beam);
-    b.param("section.draft", Real, Some(M), (0.0, 1e4), "Box draft", Param::Draft);
+    b.param(
+        "section.shape",
+        sh,
+        None,
+        ANY,
+        "Shape of the section: circle, box or offsets",
+        Param::Shape,
+    );
+    b.param(
+        "section.radius",
+        Real,
+        Some(M),
+        (0.0, 1e4),
+        "Circle radius",
+        Param::Radius,
+    );
+    b.param(
+        "section.beam",
+        Real,
+        Some(M),
+        (0.0, 1e4),
+        "Box beam",
+        Param::Beam,
+    );
+    b.param(
+        "section.draft",
+        Real,
+        Some(M),
+        (0.0, 1e4),
+        "Box draft",
+        Param::Draft,
+    );
     b.param(
         "section.submergence",
         Real,
@@ -624,8 +670,22 @@ fn build() -> Table {
         "Offsets file (one 'y z' pair per line, m, body axes); a relative path resolves in the FMU's resources folder",
         Param::OffsetsFile,
     );
-    b.param("fluid.density", Real, Some(KG_M3), (0.0, 1e5), "Fluid density", Param::Density);
-    b.param("fluid.gravity", Real, Some(M_S2), (0.0, 1e3), "Acceleration of gravity", Param::Gravity);
+    b.param(
+        "fluid.density",
+        Real,
+        Some(KG_M3),
+        (0.0, 1e5),
+        "Fluid density",
+        Param::Density,
+    );
+    b.param(
+        "fluid.gravity",
+        Real,
+        Some(M_S2),
+        (0.0, 1e3),
+        "Acceleration of gravity",
+        Param::Gravity,
+    );
     b.param(
         "fluid.free_surface",
         Boolean,
@@ -706,7 +766,14 @@ fn build() -> Table {
         "How phi_t on the body is obtained",
         Param::Formulation,
     );
-    b.param("solver.step", Real, Some(S), (0.0, 1e3), "Largest internal time step", Param::Step);
+    b.param(
+        "solver.step",
+        Real,
+        Some(S),
+        (0.0, 1e3),
+        "Largest internal time step",
+        Param::Step,
+    );
     for d in Dof::ALL {
         let (i, n) = (d.index(), d.name());
         let pos = dof_unit(i, M, RAD);
@@ -768,7 +835,14 @@ fn build() -> Table {
         "Start-up ramp of harmonic motions; negative = two periods of the slowest",
         Param::RampTime,
     );
-    b.param("body.mass", Real, Some(KG_M), (0.0, 1e12), "Body mass per unit length; 0 = displaced mass", Param::Mass);
+    b.param(
+        "body.mass",
+        Real,
+        Some(KG_M),
+        (0.0, 1e12),
+        "Body mass per unit length; 0 = displaced mass",
+        Param::Mass,
+    );
     b.param(
         "body.inertia",
         Real,
@@ -777,8 +851,22 @@ fn build() -> Table {
         "Roll moment of inertia per unit length about the centre of gravity; 0 = automatic",
         Param::Inertia,
     );
-    b.param("body.cog_y", Real, Some(M), ANY, "Centre of gravity y, body axes", Param::CogY);
-    b.param("body.cog_z", Real, Some(M), ANY, "Centre of gravity z, body axes", Param::CogZ);
+    b.param(
+        "body.cog_y",
+        Real,
+        Some(M),
+        ANY,
+        "Centre of gravity y, body axes",
+        Param::CogY,
+    );
+    b.param(
+        "body.cog_z",
+        Real,
+        Some(M),
+        ANY,
+        "Centre of gravity z, body axes",
+        Param::CogZ,
+    );
     for k in 0..PROBES {
         b.param(
             &format!("probe.{}.y", k + 1),
@@ -794,9 +882,17 @@ fn build() -> Table {
     for d in Dof::ALL {
         let (i, n) = (d.index(), d.name());
         for (what, unit, f) in [
-            ("position", dof_unit(i, M, RAD), InputField::Position as fn(usize) -> InputField),
+            (
+                "position",
+                dof_unit(i, M, RAD),
+                InputField::Position as fn(usize) -> InputField,
+            ),
             ("velocity", dof_unit(i, M_S, RAD_S), InputField::Velocity),
-            ("acceleration", dof_unit(i, M_S2, RAD_S2), InputField::Acceleration),
+            (
+                "acceleration",
+                dof_unit(i, M_S2, RAD_S2),
+                InputField::Acceleration,
+            ),
         ] {
             b.add(
                 format!("input.{n}.{what}"),
@@ -829,11 +925,27 @@ fn build() -> Table {
         let (i, n) = (d.index(), d.name());
         let fu = dof_unit(i, N_M, NM_M);
         for (what, desc, f) in [
-            ("total", "Total pressure force", OutputField::Total as fn(usize) -> OutputField),
+            (
+                "total",
+                "Total pressure force",
+                OutputField::Total as fn(usize) -> OutputField,
+            ),
             ("phi_t", "Force from -rho phi_t", OutputField::PhiT),
-            ("velocity_squared", "Force from -rho |grad phi|^2/2", OutputField::VelocitySquared),
-            ("hydrostatic", "Force from -rho g z", OutputField::Hydrostatic),
-            ("memory", "Memory force F* (all but the impulsive part)", OutputField::Memory),
+            (
+                "velocity_squared",
+                "Force from -rho |grad phi|^2/2",
+                OutputField::VelocitySquared,
+            ),
+            (
+                "hydrostatic",
+                "Force from -rho g z",
+                OutputField::Hydrostatic,
+            ),
+            (
+                "memory",
+                "Memory force F* (all but the impulsive part)",
+                OutputField::Memory,
+            ),
         ] {
             b.add(
                 format!("force.{n}.{what}"),
@@ -872,9 +984,17 @@ fn build() -> Table {
     for d in Dof::ALL {
         let (i, n) = (d.index(), d.name());
         for (what, unit, f) in [
-            ("position", dof_unit(i, M, RAD), OutputField::Position as fn(usize) -> OutputField),
+            (
+                "position",
+                dof_unit(i, M, RAD),
+                OutputField::Position as fn(usize) -> OutputField,
+            ),
             ("velocity", dof_unit(i, M_S, RAD_S), OutputField::Velocity),
-            ("acceleration", dof_unit(i, M_S2, RAD_S2), OutputField::Acceleration),
+            (
+                "acceleration",
+                dof_unit(i, M_S2, RAD_S2),
+                OutputField::Acceleration,
+            ),
         ] {
             b.add(
                 format!("body.{n}.{what}"),
@@ -1010,9 +1130,13 @@ mod tests {
     #[test]
     fn enumeration_values_are_checked() {
         let mut c = Config::default();
-        let e = Param::Shape.set(&mut c, "section.shape", Value::Integer(4)).unwrap_err();
+        let e = Param::Shape
+            .set(&mut c, "section.shape", Value::Integer(4))
+            .unwrap_err();
         assert!(e.message().contains("section.shape"), "{e}");
-        Param::Shape.set(&mut c, "section.shape", Value::Integer(2)).unwrap();
+        Param::Shape
+            .set(&mut c, "section.shape", Value::Integer(2))
+            .unwrap();
         assert_eq!(c.section.shape, SectionShape::Box);
     }
 
