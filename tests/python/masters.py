@@ -1,0 +1,59 @@
+"""Run the FMU in libcosim (libcosimpy) or Ecos (ecospy) and print the results as JSON.
+
+Run as a separate process by test_masters.py, so that a crash of a master cannot take the test
+session down: `python masters.py libcosim CASE_DIR STOP STEP NAME...` (CASE_DIR holds
+OspSystemStructure.xml, accpot.fmu and accpot_OspModelDescription.xml) or
+`python masters.py ecos FMU STOP STEP NAME...`.
+"""
+
+import json
+import sys
+
+NS = 1_000_000_000
+
+
+def libcosim(case_dir, stop, step, names):
+    from fmpy import read_model_description
+    from libcosimpy.CosimEnums import CosimVariableType
+    from libcosimpy.CosimExecution import CosimExecution
+    from libcosimpy.CosimLogging import CosimLogLevel, log_output_level
+    from libcosimpy.CosimObserver import CosimObserver
+
+    log_output_level(CosimLogLevel.WARNING)
+    md = read_model_description(f"{case_dir}/accpot.fmu")
+    vr = {v.name: v.valueReference for v in md.modelVariables}
+    ex = CosimExecution.from_osp_config_file(osp_path=case_dir)
+    i = ex.slave_index_from_instance_name("hydro")
+    assert i is not None, "no slave named hydro"
+    obs = CosimObserver.create_time_series()
+    ex.add_observer(obs)
+    for n in names:
+        obs.start_time_series(i, vr[n], CosimVariableType.REAL)
+    n_steps = int(round(stop / step))
+    assert ex.simulate_until(int(round(stop * NS))), "simulate_until failed"
+    result = {}
+    for n in names:
+        times, _steps, values = obs.time_series_real_samples(i, vr[n], from_step=0, sample_count=n_steps + 1)
+        result["time"] = [t / NS for t in times]
+        result[n] = [float(x) for x in values]
+    return result
+
+
+def ecos(fmu, stop, step, names):
+    from ecospy import EcosSimulation, EcosSimulationStructure
+
+    ss = EcosSimulationStructure()
+    ss.add_model("hydro", fmu)
+    n_steps = int(round(stop / step))
+    with EcosSimulation(structure=ss, step_size=step) as sim:
+        sim.init()
+        sim.step(n_steps)
+        values = {n: sim.get_real(f"hydro::{n}") for n in names}
+        sim.terminate()
+    return values
+
+
+if __name__ == "__main__":
+    which, path, stop, step, *names = sys.argv[1:]
+    run = {"libcosim": libcosim, "ecos": ecos}[which]
+    print("RESULT " + json.dumps(run(path, float(stop), float(step), names)))
