@@ -76,6 +76,16 @@ pub struct fmi2CallbackFunctions {
     pub componentEnvironment: fmi2ComponentEnvironment,
 }
 
+#[repr(C)]
+pub struct fmi2EventInfo {
+    pub newDiscreteStatesNeeded: fmi2Boolean,
+    pub terminateSimulation: fmi2Boolean,
+    pub nominalsOfContinuousStatesChanged: fmi2Boolean,
+    pub valuesOfContinuousStatesChanged: fmi2Boolean,
+    pub nextEventTimeDefined: fmi2Boolean,
+    pub nextEventTime: fmi2Real,
+}
+
 /// The host's logger with its environment pointer; the host calls one instance from one thread
 /// at a time, which makes moving it between threads sound.
 struct HostLogger {
@@ -691,11 +701,10 @@ pub unsafe extern "C" fn fmi2EnterEventMode(c: fmi2Component) -> fmi2Status {
     unsafe { unsupported(c, "fmi2EnterEventMode", NOT_ME) }
 }
 
-/// fmi2EventInfo is not needed by a Co-Simulation FMU; the pointer is never read.
 #[unsafe(no_mangle)]
 pub unsafe extern "C" fn fmi2NewDiscreteStates(
     c: fmi2Component,
-    _eventInfo: *mut c_void,
+    _eventInfo: *mut fmi2EventInfo,
 ) -> fmi2Status {
     unsafe { unsupported(c, "fmi2NewDiscreteStates", NOT_ME) }
 }
