@@ -90,3 +90,12 @@ def test_a_drifting_signature_fails_to_compile(tmpdir_path):
         f.write(text.replace("fmi2Real communicationStepSize", "float communicationStepSize"))
     _, r = build_master(tmpdir_path, tmpdir_path)
     assert r.returncode != 0 and "conflicting types for 'fmi2DoStep'" in r.stderr.replace("‘", "'").replace("’", "'"), r.stderr
+
+
+def test_fmpy_example_writes_a_png(tmpdir_path):
+    import sys
+
+    png = os.path.join(tmpdir_path, "forced_heave.png")
+    subprocess.run([sys.executable, os.path.join(ROOT, "examples", "fmpy_forced_heave.py"), "0.5", png], check=True, capture_output=True)
+    with open(png, "rb") as f:
+        assert f.read(8) == b"\x89PNG\r\n\x1a\n"
