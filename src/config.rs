@@ -212,8 +212,16 @@ pub struct MeshParams {
     /// default 1; range \[0, 10].
     pub beach_strength: f64,
     /// `mesh.desingularisation`: height of each free-surface source above its node over the
-    /// local node spacing; default 1; range \[0.1, 5].
+    /// local node spacing; default 2; range \[0.1, 5].
     pub desingularisation: f64,
+    /// `mesh.fs_refinement`: uniform spacing over the spacing next to the body; default 10;
+    /// range \[1, 100].
+    pub fs_refinement: f64,
+    /// `mesh.fs_clearance` \[m]: distance from the waterline at rest to the first free-surface
+    /// node; 0 (the default) takes half the near spacing plus 1.5 times the largest horizontal
+    /// excursion of the waterline under the harmonic motions (5% of the beam more for input
+    /// motions); range 0 or (0, 1e3].
+    pub fs_clearance: f64,
     /// `mesh.wave_frequency` \[rad/s]: frequency whose deep-water wavelength sizes the free
     /// surface; 0 (the default) takes the harmonic forcing frequencies (the highest for the node
     /// spacing, the lowest for the extent), or the heave natural frequency estimate when no degree
@@ -338,7 +346,9 @@ impl Default for Config {
                 beach_wavelengths: 4.0,
                 beach_growth: 1.08,
                 beach_strength: 1.0,
-                desingularisation: 1.0,
+                desingularisation: 2.0,
+                fs_refinement: 10.0,
+                fs_clearance: 0.0,
                 wave_frequency: 0.0,
             },
             solver: SolverParams {
@@ -435,6 +445,10 @@ impl Config {
             5.0,
             false,
         )?;
+        check_range("mesh.fs_refinement", m.fs_refinement, 1.0, 100.0, false)?;
+        if m.fs_clearance != 0.0 {
+            check_range("mesh.fs_clearance", m.fs_clearance, 0.0, 1e3, true)?;
+        }
         if m.wave_frequency != 0.0 {
             check_range("mesh.wave_frequency", m.wave_frequency, 0.01, 100.0, false)?;
         }
@@ -442,8 +456,20 @@ impl Config {
         for d in Dof::ALL {
             let mo = &self.motion[d.index()];
             let n = d.name();
-            check_range(&format!("motion.{n}.amplitude"), mo.amplitude, 0.0, 1e3, false)?;
-            check_range(&format!("motion.{n}.frequency"), mo.frequency, 1e-3, 1e3, false)?;
+            check_range(
+                &format!("motion.{n}.amplitude"),
+                mo.amplitude,
+                0.0,
+                1e3,
+                false,
+            )?;
+            check_range(
+                &format!("motion.{n}.frequency"),
+                mo.frequency,
+                1e-3,
+                1e3,
+                false,
+            )?;
             check_finite(&format!("motion.{n}.phase"), mo.phase)?;
             check_finite(&format!("motion.{n}.initial_position"), mo.initial_position)?;
             check_finite(&format!("motion.{n}.initial_velocity"), mo.initial_velocity)?;

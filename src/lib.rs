@@ -4,8 +4,16 @@
 //! See `ARCHITECTURE.md` for the module map and `docs/conventions.md` for axes, signs and units.
 #![warn(missing_docs)]
 
+pub mod analysis;
+pub mod body;
+pub mod bvp;
 pub mod config;
 pub mod error;
+pub mod forces;
+pub mod geometry;
+pub mod green;
+pub mod math;
+pub mod motion;
 pub mod sim;
 
 // The C boundaries (FMI 2.0 / 3.0 and the native accpot_* API) over `sim`.

@@ -1,12 +1,44 @@
 //! The simulation: owns the state and closes the time loop.
 //!
-//! One internal step reads top to bottom: body kinematics at the new time, wetted geometry,
-//! influence matrix and its factorisation, phi, phi_t (memory part and unit-acceleration
-//! potentials), forces, equations of motion, free-surface update. Only this module closes the loop;
-//! the FMI and C boundaries sit on top of [`Simulation`].
+//! One internal step, read top to bottom:
+//!
+//! 1. body kinematics at the new time (prescribed or host-supplied);
+//! 2. the exact wetted surface and its panels ([`crate::geometry`]);
+//! 3. influence matrix, one factorisation ([`crate::bvp`]);
+//! 4. the free-surface update, a Hermite predictor-corrector that uses both dphi/dz and
+//!    d(phi_t)/dz on z = 0: each evaluation solves phi, then phi_t's memory part and the three
+//!    unit-acceleration potentials with the same factorisation ([`crate::body`]);
+//! 5. pressure, forces, M* and F* ([`crate::forces`]).
+//!
+//! Only this module closes the loop; the FMI and C boundaries sit on top of [`Simulation`].
+//!
+//! Free-surface time integration. With `y = (zeta, phi)` on the nodes, the linearised conditions
+//! (4)-(5) with the beach damping `nu` are `zeta_t = phi_z - nu zeta`, `phi_t = -g zeta - nu phi`.
+//! The phi problem gives `y'`; the phi_t problem (whose free-surface value is that `phi_t`) gives
+//! `zeta_tt = (phi_t)_z - nu zeta_t` and so `y''`. One step is
+//!
+//! ```text
+//! predict   y1 = y0 + h y0' + h^2/2 y0''
+//! correct   y1 = y0 + h/2 (y0' + y1') + h^2/12 (y0'' - y1'')     (twice, re-evaluating y1', y1'')
+//! ```
+//!
+//! the fourth-order Hermite (Obreshkov) rule, with every evaluation on the exact body geometry at
+//! the new time and one factorisation per step.
 
+use crate::body::{
+    BodyFlow, Kinematics, acceleration_neumann, memory_neumann_bandyk, modes, phi_neumann,
+};
+use crate::bvp::{Bvp, FreeSurfaceBlock, Solution};
 use crate::config::{Config, Dof, MotionMode, PROBES};
 use crate::error::{Error, ErrorKind, Result};
+use crate::forces::{ForceWeights, impulsive_added_mass};
+use crate::geometry::freesurface::GridSpec;
+use crate::geometry::panels::PanelPlan;
+use crate::geometry::{FreeSurfaceGrid, Pose, Section, WettedSurface};
+use crate::math::{Real, Vec2};
+use crate::motion::{extrapolate, prescribed};
+use std::sync::Arc;
+use std::time::{Duration, Instant};
 
 /// Values the host supplies (FMU inputs), held until changed.
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
@@ -69,29 +101,296 @@ impl Outputs {
             probe_elevation: [0.0; PROBES],
         }
     }
+
+    fn to_vec(&self) -> Vec<f64> {
+        let mut v = vec![self.time];
+        for a in [
+            &self.force_total,
+            &self.force_phi_t,
+            &self.force_velocity_squared,
+            &self.force_hydrostatic,
+            &self.force_memory,
+        ] {
+            v.extend_from_slice(a);
+        }
+        for r in &self.impulsive_added_mass {
+            v.extend_from_slice(r);
+        }
+        v.extend_from_slice(&self.position);
+        v.extend_from_slice(&self.velocity);
+        v.extend_from_slice(&self.acceleration);
+        v.extend_from_slice(&self.probe_elevation);
+        v
+    }
+
+    fn from_slice(v: &[f64]) -> Self {
+        let time = v[0];
+        let mut k = 1;
+        let mut t3 = || {
+            let r = [v[k], v[k + 1], v[k + 2]];
+            k += 3;
+            r
+        };
+        let force_total = t3();
+        let force_phi_t = t3();
+        let force_velocity_squared = t3();
+        let force_hydrostatic = t3();
+        let force_memory = t3();
+        let impulsive_added_mass = [t3(), t3(), t3()];
+        let position = t3();
+        let velocity = t3();
+        let acceleration = t3();
+        let mut probe_elevation = [0.0; PROBES];
+        probe_elevation.copy_from_slice(&v[k..k + PROBES]);
+        Self {
+            time,
+            force_total,
+            force_phi_t,
+            force_velocity_squared,
+            force_hydrostatic,
+            force_memory,
+            impulsive_added_mass,
+            position,
+            velocity,
+            acceleration,
+            probe_elevation,
+        }
+    }
+}
+
+const OUTPUT_LEN: usize = 1 + 15 + 9 + 9 + PROBES;
+
+/// Accumulated wall time per stage of the step.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct StageTimes {
+    /// Wetted surface, panels, influence coefficients.
+    pub assembly: Duration,
+    /// LU factorisation.
+    pub factorisation: Duration,
+    /// Right-hand sides and back-substitutions.
+    pub solves: Duration,
+    /// Tangential derivatives and the phi_t body condition.
+    pub derivatives: Duration,
+    /// Pressure integration.
+    pub forces: Duration,
+    /// Free-surface predictor-corrector arithmetic.
+    pub free_surface: Duration,
+    /// Number of internal steps.
+    pub steps: u64,
+}
+
+/// The geometry and factorised problem at one instant.
+#[derive(Debug)]
+pub struct Geometry {
+    /// Kinematics it was built for.
+    pub kin: Kinematics,
+    /// The wetted surface.
+    pub wetted: WettedSurface,
+    /// The factorised problem.
+    pub bvp: Bvp,
+    /// Force integrals.
+    pub weights: ForceWeights,
+}
+
+/// One evaluation of the hydrodynamics at a given body state and free-surface state.
+#[derive(Debug, Clone)]
+pub struct Evaluation {
+    /// phi on the body and its derivatives.
+    pub flow: BodyFlow,
+    /// phi_t on the body.
+    pub phi_t: Vec<Real>,
+    /// The memory part of phi_t on the body.
+    pub phi_t_memory: Vec<Real>,
+    /// Unit-acceleration potentials on the body.
+    pub psi: [Vec<Real>; 3],
+    /// dphi/dz at the free-surface nodes.
+    pub phi_z: Vec<Real>,
+    /// d(phi_t)/dz at the free-surface nodes.
+    pub phi_tz: Vec<Real>,
 }
 
 /// A running simulation.
 #[derive(Debug, Clone)]
 pub struct Simulation {
     config: Config,
-    inputs: Inputs,
+    section: Section,
+    plan: PanelPlan,
+    fs: FreeSurfaceGrid,
+    block: Arc<FreeSurfaceBlock>,
     time: f64,
+    inputs: Inputs,
+    input_time: f64,
+    zeta: Vec<Real>,
+    phi: Vec<Real>,
+    d1: [Vec<Real>; 2],
+    d2: [Vec<Real>; 2],
     outputs: Outputs,
+    geometry: Option<Arc<Geometry>>,
+    last_eval: Option<Arc<Evaluation>>,
+    profile: StageTimes,
+}
+
+fn deep_water_wavelength(g: Real, sigma: Real) -> Real {
+    2.0 * std::f64::consts::PI * g / (sigma * sigma)
 }
 
 impl Simulation {
     /// Validate the configuration, build the geometry and evaluate the outputs at t = 0.
     pub fn new(config: Config) -> Result<Self> {
         config.validate()?;
+        for d in Dof::ALL {
+            if config.motion[d.index()].mode == MotionMode::Free {
+                return Err(Error::new(
+                    ErrorKind::InvalidParameter,
+                    format!(
+                        "parameter `motion.{}.mode` = free is not available in this version: use fixed, harmonic or input",
+                        d.name()
+                    ),
+                ));
+            }
+        }
+        let section = Section::from_config(&config)?;
+        let fsurf = config.fluid.free_surface;
+        let rest = Pose {
+            origin: section.origin_at_rest,
+            angle: 0.0,
+        };
+        let plan = WettedSurface::plan(&section, &rest, fsurf, config.mesh.body_panels)?;
+        let wetted0 = WettedSurface::build(&section, &rest, fsurf, &plan, config.mesh.body_panels)?;
+        let fs = if fsurf {
+            Self::grid(&config, &section, &wetted0)?
+        } else {
+            FreeSurfaceGrid::empty()
+        };
+        for (k, &y) in config.probes.iter().enumerate() {
+            if fsurf && fs.interpolate(&vec![0.0; fs.len()], y).is_none() {
+                return Err(Error::parameter(
+                    &format!("probe.{}.y", k + 1),
+                    y,
+                    &format!(
+                        "the probe must lie on the free-surface grid outside the body: y in [{:.3}, {:.3}] outside the waterline",
+                        fs.y[0],
+                        fs.y[fs.len() - 1]
+                    ),
+                ));
+            }
+        }
+        let block = Arc::new(FreeSurfaceBlock::new(&fs));
+        let nf = fs.len();
         let mut s = Self {
             config,
-            inputs: Inputs::default(),
+            section,
+            plan,
+            fs,
+            block,
             time: 0.0,
+            inputs: Inputs::default(),
+            input_time: 0.0,
+            zeta: vec![0.0; nf],
+            phi: vec![0.0; nf],
+            d1: [vec![0.0; nf], vec![0.0; nf]],
+            d2: [vec![0.0; nf], vec![0.0; nf]],
             outputs: Outputs::zero(0.0),
+            geometry: None,
+            last_eval: None,
+            profile: StageTimes::default(),
         };
-        s.evaluate()?;
+        s.reevaluate()?;
         Ok(s)
+    }
+
+    fn grid(config: &Config, section: &Section, w: &WettedSurface) -> Result<FreeSurfaceGrid> {
+        let g = config.fluid.gravity;
+        let m = &config.mesh;
+        let (short, long) = if m.wave_frequency > 0.0 {
+            (m.wave_frequency, m.wave_frequency)
+        } else {
+            let f: Vec<Real> = config
+                .motion
+                .iter()
+                .filter(|d| d.mode == MotionMode::Harmonic && d.amplitude > 0.0)
+                .map(|d| d.frequency)
+                .collect();
+            if f.is_empty() {
+                let (yl, yr) = match w.waterline {
+                    Some([l, r]) => (l.x, r.x),
+                    None => (0.0, 0.0),
+                };
+                let b = (yr - yl).max(1e-3);
+                let area = ForceWeights::new(w, section.origin_at_rest).submerged_area();
+                let mass = if config.body.mass > 0.0 {
+                    config.body.mass
+                } else {
+                    config.fluid.density * area
+                };
+                let w0 = (config.fluid.density * g * b / (mass + config.fluid.density * area))
+                    .sqrt()
+                    .max(0.05);
+                (w0, w0)
+            } else {
+                (
+                    f.iter().cloned().fold(0.0, Real::max),
+                    f.iter().cloned().fold(Real::INFINITY, Real::min),
+                )
+            }
+        };
+        let l_short = deep_water_wavelength(g, short);
+        let l_long = deep_water_wavelength(g, long);
+        let dx = l_short / m.fs_nodes_per_wavelength;
+        let near = dx / m.fs_refinement;
+        let first = if m.fs_clearance > 0.0 {
+            m.fs_clearance
+        } else {
+            // Largest horizontal excursion of a waterline point under the harmonic motions.
+            let reach = w
+                .waterline
+                .map(|[l, r]| {
+                    let o = section.origin_at_rest;
+                    (l - o).norm().max((r - o).norm())
+                })
+                .unwrap_or(0.0);
+            let amp = |d: Dof| {
+                let mo = &config.motion[d.index()];
+                match mo.mode {
+                    MotionMode::Harmonic => mo.amplitude,
+                    _ => 0.0,
+                }
+            };
+            let inputs = config.motion.iter().any(|mo| mo.mode == MotionMode::Input);
+            let beam = w.waterline.map(|[l, r]| (r - l).norm()).unwrap_or(0.0);
+            let excursion = amp(Dof::Sway)
+                + reach * amp(Dof::Roll).min(1.0)
+                + if inputs { 0.05 * beam } else { 0.0 };
+            0.5 * near + 1.5 * excursion
+        };
+        let spec = GridSpec {
+            dx,
+            near,
+            first,
+            inner: m.fs_wavelengths * l_long,
+            beach: m.beach_wavelengths * l_long,
+            growth: m.beach_growth,
+            nu_max: m.beach_strength * long,
+            desing: m.desingularisation,
+        };
+        let (yl, yr) = match w.waterline {
+            Some([l, r]) => (l.x, r.x),
+            None => {
+                let c = w.panels.iter().map(|p| p.mid.x).sum::<Real>() / w.len() as Real;
+                (c, c)
+            }
+        };
+        let grid = FreeSurfaceGrid::new(yl, yr, &spec);
+        if grid.len() > 20_000 {
+            return Err(Error::new(
+                ErrorKind::InvalidParameter,
+                format!(
+                    "the free surface would need {} nodes: raise mesh.wave_frequency or lower mesh.fs_nodes_per_wavelength / mesh.fs_wavelengths",
+                    grid.len()
+                ),
+            ));
+        }
+        Ok(grid)
     }
 
     /// The configuration.
@@ -114,6 +413,36 @@ impl Simulation {
         &self.inputs
     }
 
+    /// The section.
+    pub fn section(&self) -> &Section {
+        &self.section
+    }
+
+    /// The free-surface grid.
+    pub fn free_surface(&self) -> &FreeSurfaceGrid {
+        &self.fs
+    }
+
+    /// Free-surface elevation and potential at the nodes.
+    pub fn free_surface_state(&self) -> (&[Real], &[Real]) {
+        (&self.zeta, &self.phi)
+    }
+
+    /// The geometry at the current time.
+    pub fn geometry(&self) -> Option<&Geometry> {
+        self.geometry.as_deref()
+    }
+
+    /// The last hydrodynamic evaluation (at the current time).
+    pub fn evaluation(&self) -> Option<&Evaluation> {
+        self.last_eval.as_deref()
+    }
+
+    /// Wall time spent per stage so far.
+    pub fn profile(&self) -> StageTimes {
+        self.profile
+    }
+
     /// Set the inputs. Non-finite values are rejected. The outputs at the current time are
     /// re-evaluated with the new inputs (the forces depend directly on the input accelerations).
     pub fn set_inputs(&mut self, inputs: Inputs) -> Result<()> {
@@ -123,17 +452,32 @@ impl Simulation {
             .chain(&inputs.velocity)
             .chain(&inputs.acceleration)
             .chain(&inputs.external);
-        if all.clone().any(|v| !v.is_finite()) {
+        if let Some(v) = all.clone().find(|v| !v.is_finite()) {
             return Err(Error::new(
                 ErrorKind::InvalidInput,
-                "an input value is NaN or infinite",
+                format!("an input value is {v}: inputs must be finite"),
             ));
         }
+        let old = (self.inputs, self.input_time);
         self.inputs = inputs;
-        self.evaluate()
+        self.input_time = self.time;
+        let uses_inputs = self
+            .config
+            .motion
+            .iter()
+            .any(|m| m.mode == MotionMode::Input);
+        if uses_inputs && (old.0 != inputs || old.1 != self.time) {
+            if let Err(e) = self.reevaluate() {
+                self.inputs = old.0;
+                self.input_time = old.1;
+                return Err(e);
+            }
+        }
+        Ok(())
     }
 
-    /// Advance to `t_end` in internal steps of at most `solver.step`, ending exactly at `t_end`.
+    /// Advance to `t_end` in equal internal steps of at most `solver.step`, ending exactly at
+    /// `t_end`. On error the simulation is left at the last completed internal step.
     pub fn step_to(&mut self, t_end: f64) -> Result<()> {
         if !t_end.is_finite() || t_end < self.time {
             return Err(Error::new(
@@ -144,18 +488,21 @@ impl Simulation {
                 ),
             ));
         }
+        let span = t_end - self.time;
+        if span <= 1e-12 * (1.0 + self.time.abs()) {
+            return Ok(());
+        }
         let h = self.config.solver.step;
-        let n = ((t_end - self.time) / h - 1e-9).ceil().max(0.0) as usize;
+        let n = (span / h * (1.0 - 1e-12)).ceil().max(1.0) as usize;
         let t0 = self.time;
         for k in 1..=n {
             let t = if k == n {
                 t_end
             } else {
-                t0 + (t_end - t0) * k as f64 / n as f64
+                t0 + span * k as f64 / n as f64
             };
             self.advance_to(t)?;
         }
-        self.time = t_end;
         Ok(())
     }
 
@@ -173,74 +520,466 @@ impl Simulation {
         j
     }
 
-    fn advance_to(&mut self, t: f64) -> Result<()> {
-        self.time = t;
-        self.evaluate()
+    /// Body kinematics at time `t`.
+    pub fn kinematics(&self, t: Real) -> Kinematics {
+        let mut st = [Default::default(); 3];
+        let tr = self.config.ramp_duration();
+        for d in Dof::ALL {
+            let i = d.index();
+            let m = &self.config.motion[i];
+            st[i] = match m.mode {
+                MotionMode::Input => extrapolate(
+                    self.inputs.position[i],
+                    self.inputs.velocity[i],
+                    self.inputs.acceleration[i],
+                    self.input_time,
+                    t,
+                ),
+                _ => prescribed(m, t, tr),
+            };
+        }
+        let o = self.section.origin_at_rest;
+        Kinematics {
+            origin: o + Vec2::new(st[0].x, st[1].x),
+            angle: st[2].x,
+            u: Vec2::new(st[0].v, st[1].v),
+            omega: st[2].v,
+            udot: Vec2::new(st[0].a, st[1].a),
+            omegadot: st[2].a,
+        }
     }
 
-    // Provisional kinematics-only evaluation; the hydrodynamic pipeline replaces it.
-    fn evaluate(&mut self) -> Result<()> {
-        let t = self.time;
-        let mut o = Outputs::zero(t);
-        for d in Dof::ALL {
-            let m = &self.config.motion[d.index()];
-            let i = d.index();
-            match m.mode {
-                MotionMode::Harmonic => {
-                    let w = m.frequency;
-                    o.position[i] = m.initial_position + m.amplitude * (w * t + m.phase).sin();
-                    o.velocity[i] = m.amplitude * w * (w * t + m.phase).cos();
-                    o.acceleration[i] = -m.amplitude * w * w * (w * t + m.phase).sin();
+    /// Build the geometry and the factorised problem for the body at `kin`.
+    pub fn build_geometry(&mut self, kin: Kinematics) -> Result<Geometry> {
+        let t0 = Instant::now();
+        let pose = Pose {
+            origin: kin.origin,
+            angle: kin.angle,
+        };
+        let fsurf = self.config.fluid.free_surface;
+        let wetted = WettedSurface::build(
+            &self.section,
+            &pose,
+            fsurf,
+            &self.plan,
+            self.config.mesh.body_panels,
+        )?;
+        if fsurf {
+            match wetted.waterline {
+                Some([l, r]) => {
+                    let s = self.fs.split;
+                    if !self.fs.gap || l.x <= self.fs.y[s - 1] || r.x >= self.fs.y[s] {
+                        return Err(Error::numerical(format!(
+                            "at t = {:.6} s the body's waterline (y = {:.4} .. {:.4}) reached the free-surface nodes (y = {:.4} .. {:.4}): the motion is too large for the fixed free-surface grid",
+                            self.time,
+                            l.x,
+                            r.x,
+                            self.fs
+                                .y
+                                .get(s.wrapping_sub(1))
+                                .copied()
+                                .unwrap_or(f64::NAN),
+                            self.fs.y.get(s).copied().unwrap_or(f64::NAN)
+                        )));
+                    }
                 }
-                MotionMode::Input => {
-                    o.position[i] = self.inputs.position[i];
-                    o.velocity[i] = self.inputs.velocity[i];
-                    o.acceleration[i] = self.inputs.acceleration[i];
+                None => {
+                    if self.fs.gap {
+                        return Err(Error::numerical(format!(
+                            "at t = {:.6} s the section is completely submerged although it pierced the free surface at rest: the motion is too large",
+                            self.time
+                        )));
+                    }
                 }
-                MotionMode::Fixed | MotionMode::Free => o.position[i] = m.initial_position,
             }
         }
+        let weights = ForceWeights::new(&wetted, kin.origin);
+        let bvp = Bvp::new(&wetted, &self.fs, &self.block)?;
+        let dt = t0.elapsed();
+        self.profile.assembly += dt;
+        Ok(Geometry {
+            kin,
+            wetted,
+            bvp,
+            weights,
+        })
+    }
+
+    /// Solve phi and phi_t at `geo` with free-surface state (`zeta`, `phi_fs`).
+    pub fn evaluate(
+        &mut self,
+        geo: &Geometry,
+        zeta: &[Real],
+        phi_fs: &[Real],
+    ) -> Result<Evaluation> {
+        let w = &geo.wetted;
+        let kin = &geo.kin;
+        let g = self.config.fluid.gravity;
+        let t0 = Instant::now();
+        let b = phi_neumann(w, kin);
+        let sol = geo
+            .bvp
+            .solve(&[&b], &[Some(phi_fs)])?
+            .pop()
+            .expect("one solution");
+        let phi_z = geo.bvp.dz_free_surface(&sol, &self.block);
+        let t1 = Instant::now();
+        let flow = BodyFlow::new(w, sol.body.clone(), b);
+        let bm = memory_neumann_bandyk(w, kin, &flow);
+        let ba = acceleration_neumann(w, kin);
+        let md: Vec<[Real; 3]> = w.panels.iter().map(|p| modes(p, kin.origin)).collect();
+        let mode_cols: Vec<Vec<Real>> = (0..3).map(|i| md.iter().map(|m| m[i]).collect()).collect();
+        let dir_t: Vec<Real> = zeta
+            .iter()
+            .zip(phi_fs)
+            .zip(&self.fs.nu)
+            .map(|((z, p), nu)| -g * z - nu * p)
+            .collect();
+        let t2 = Instant::now();
+        let sols = geo.bvp.solve(
+            &[&bm, &mode_cols[0], &mode_cols[1], &mode_cols[2]],
+            &[Some(&dir_t), None, None, None],
+        )?;
+        let acc = kin.acceleration3();
+        let combine = |f: &dyn Fn(&Solution) -> &Vec<Real>| -> Vec<Real> {
+            let mut v = f(&sols[0]).clone();
+            for j in 0..3 {
+                for (x, y) in v.iter_mut().zip(f(&sols[j + 1])) {
+                    *x += acc[j] * y;
+                }
+            }
+            v
+        };
+        let full = Solution {
+            body: combine(&|s| &s.body),
+            sigma: combine(&|s| &s.sigma),
+            sources: combine(&|s| &s.sources),
+            constant: 0.0,
+        };
+        let _ = &ba;
+        let phi_tz = geo.bvp.dz_free_surface(&full, &self.block);
+        let t3 = Instant::now();
+        self.profile.solves += (t1 - t0) + (t3 - t2);
+        self.profile.derivatives += t2 - t1;
+        let mut it = sols.into_iter();
+        let memory = it.next().unwrap().body;
+        let psi = [
+            it.next().unwrap().body,
+            it.next().unwrap().body,
+            it.next().unwrap().body,
+        ];
+        Ok(Evaluation {
+            flow,
+            phi_t: full.body,
+            phi_t_memory: memory,
+            psi,
+            phi_z,
+            phi_tz,
+        })
+    }
+
+    /// y' and y'' of the free-surface state from an evaluation.
+    fn rates(
+        &self,
+        ev: &Evaluation,
+        zeta: &[Real],
+        phi: &[Real],
+    ) -> ([Vec<Real>; 2], [Vec<Real>; 2]) {
+        let g = self.config.fluid.gravity;
+        let nf = zeta.len();
+        let mut z1 = vec![0.0; nf];
+        let mut p1 = vec![0.0; nf];
+        let mut z2 = vec![0.0; nf];
+        let mut p2 = vec![0.0; nf];
+        for k in 0..nf {
+            let nu = self.fs.nu[k];
+            z1[k] = ev.phi_z[k] - nu * zeta[k];
+            p1[k] = -g * zeta[k] - nu * phi[k];
+            z2[k] = ev.phi_tz[k] - nu * z1[k];
+            p2[k] = -g * z1[k] - nu * p1[k];
+        }
+        ([z1, p1], [z2, p2])
+    }
+
+    fn outputs_from(&mut self, geo: &Geometry, ev: &Evaluation) -> Result<Outputs> {
+        let t0 = Instant::now();
+        let rho = self.config.fluid.density;
+        let g = self.config.fluid.gravity;
+        let w = &geo.wetted;
+        let v2: Vec<Real> = (0..w.len())
+            .map(|i| 0.5 * ev.flow.gradient(w, i).norm_squared())
+            .collect();
+        let f_t = geo.weights.integrate(rho, &ev.phi_t);
+        let f_tm = geo.weights.integrate(rho, &ev.phi_t_memory);
+        let f_v = geo.weights.integrate(rho, &v2);
+        let f_h = geo.weights.hydrostatic(rho, g);
+        let mstar = impulsive_added_mass(&geo.weights, rho, &ev.psi);
+        let mut o = Outputs::zero(self.time);
+        let kin = &geo.kin;
+        for i in 0..3 {
+            o.force_phi_t[i] = f_t[i];
+            o.force_velocity_squared[i] = f_v[i];
+            o.force_hydrostatic[i] = f_h[i];
+            o.force_total[i] = f_t[i] + f_v[i] + f_h[i];
+            o.force_memory[i] = f_tm[i] + f_v[i] + f_h[i];
+        }
+        o.impulsive_added_mass = mstar;
+        let o0 = self.section.origin_at_rest;
+        o.position = [kin.origin.x - o0.x, kin.origin.y - o0.y, kin.angle];
+        o.velocity = kin.velocity3();
+        o.acceleration = kin.acceleration3();
+        if !self.fs.is_empty() {
+            for (k, &y) in self.config.probes.iter().enumerate() {
+                o.probe_elevation[k] = self.fs.interpolate(&self.zeta, y).unwrap_or(0.0);
+            }
+        }
+        let all = o.to_vec();
+        if all.iter().any(|v| !v.is_finite()) {
+            return Err(Error::numerical(format!(
+                "at t = {:.6} s the forces are not finite: the computation blew up; reduce solver.step",
+                self.time
+            )));
+        }
+        self.profile.forces += t0.elapsed();
+        Ok(o)
+    }
+
+    /// Rebuild geometry and outputs at the current time (after new inputs or a restore).
+    fn reevaluate(&mut self) -> Result<()> {
+        let kin = self.kinematics(self.time);
+        let geo = self.build_geometry(kin)?;
+        let (zeta, phi) = (self.zeta.clone(), self.phi.clone());
+        let ev = self.evaluate(&geo, &zeta, &phi)?;
+        let (d1, d2) = self.rates(&ev, &zeta, &phi);
+        let o = self.outputs_from(&geo, &ev)?;
+        self.d1 = d1;
+        self.d2 = d2;
         self.outputs = o;
+        self.geometry = Some(Arc::new(geo));
+        self.last_eval = Some(Arc::new(ev));
         Ok(())
     }
 
-    /// Serialize the complete state into a self-contained, versioned byte blob.
-    pub fn save_state(&self) -> Vec<u8> {
-        let mut v = Vec::new();
-        v.extend_from_slice(b"ACCPOTST");
-        v.extend_from_slice(&1u32.to_le_bytes());
-        v.extend_from_slice(&self.time.to_le_bytes());
-        for x in self
-            .inputs
-            .position
-            .iter()
-            .chain(&self.inputs.velocity)
-            .chain(&self.inputs.acceleration)
-            .chain(&self.inputs.external)
+    fn advance_to(&mut self, t1: Real) -> Result<()> {
+        let h = t1 - self.time;
+        let kin = self.kinematics(t1);
+        let t_prev = self.time;
+        self.time = t1;
+        let geo = match self.build_geometry(kin) {
+            Ok(g) => g,
+            Err(e) => {
+                self.time = t_prev;
+                return Err(e);
+            }
+        };
+        let nf = self.zeta.len();
+        let mut y = [self.zeta.clone(), self.phi.clone()];
+        let tf = Instant::now();
+        for c in 0..2 {
+            for k in 0..nf {
+                y[c][k] += h * self.d1[c][k] + 0.5 * h * h * self.d2[c][k];
+            }
+        }
+        self.profile.free_surface += tf.elapsed();
+        let mut last = None;
+        for _ in 0..2 {
+            let ev = match self.evaluate(&geo, &y[0], &y[1]) {
+                Ok(e) => e,
+                Err(e) => {
+                    self.time = t_prev;
+                    return Err(e);
+                }
+            };
+            let (e1, e2) = self.rates(&ev, &y[0], &y[1]);
+            last = Some((ev, e1, e2));
+            if nf == 0 {
+                break;
+            }
+            let (_, e1, e2) = last.as_ref().unwrap();
+            let tf = Instant::now();
+            let mut yc = [self.zeta.clone(), self.phi.clone()];
+            for c in 0..2 {
+                for k in 0..nf {
+                    yc[c][k] += 0.5 * h * (self.d1[c][k] + e1[c][k])
+                        + h * h / 12.0 * (self.d2[c][k] - e2[c][k]);
+                }
+            }
+            self.profile.free_surface += tf.elapsed();
+            y = yc;
+        }
+        // Final evaluation with the corrected state: rates for the next step and outputs.
+        let (ev, d1, d2) = if nf == 0 {
+            last.unwrap()
+        } else {
+            let ev = match self.evaluate(&geo, &y[0], &y[1]) {
+                Ok(e) => e,
+                Err(e) => {
+                    self.time = t_prev;
+                    return Err(e);
+                }
+            };
+            let (d1, d2) = self.rates(&ev, &y[0], &y[1]);
+            (ev, d1, d2)
+        };
+        let bound = 1e6;
+        if y.iter()
+            .flatten()
+            .any(|v| !v.is_finite() || v.abs() > bound)
         {
+            self.time = t_prev;
+            return Err(Error::numerical(format!(
+                "at t = {t1:.6} s the free surface blew up (non-finite or huge values): reduce solver.step (now {} s)",
+                self.config.solver.step
+            )));
+        }
+        let saved = (
+            std::mem::take(&mut self.zeta),
+            std::mem::take(&mut self.phi),
+        );
+        self.zeta = y[0].clone();
+        self.phi = y[1].clone();
+        let o = match self.outputs_from(&geo, &ev) {
+            Ok(o) => o,
+            Err(e) => {
+                self.zeta = saved.0;
+                self.phi = saved.1;
+                self.time = t_prev;
+                return Err(e);
+            }
+        };
+        self.d1 = d1;
+        self.d2 = d2;
+        self.outputs = o;
+        self.geometry = Some(Arc::new(geo));
+        self.last_eval = Some(Arc::new(ev));
+        self.profile.steps += 1;
+        Ok(())
+    }
+
+    fn config_hash(&self) -> u64 {
+        fnv(format!("{:?}", self.config).as_bytes())
+    }
+
+    /// Serialize the complete state into a self-contained, versioned byte blob.
+    ///
+    /// Layout (little endian): magic `ACCPOTST`, format version u32, configuration hash u64,
+    /// payload length u64, payload (f64 values), FNV-1a checksum u64 of everything before it.
+    pub fn save_state(&self) -> Vec<u8> {
+        let mut payload: Vec<f64> = vec![self.time, self.input_time];
+        for a in [
+            &self.inputs.position,
+            &self.inputs.velocity,
+            &self.inputs.acceleration,
+            &self.inputs.external,
+        ] {
+            payload.extend_from_slice(a);
+        }
+        payload.push(self.zeta.len() as f64);
+        for v in [
+            &self.zeta,
+            &self.phi,
+            &self.d1[0],
+            &self.d1[1],
+            &self.d2[0],
+            &self.d2[1],
+        ] {
+            payload.extend_from_slice(v);
+        }
+        payload.extend(self.outputs.to_vec());
+        let mut v = Vec::with_capacity(32 + 8 * payload.len());
+        v.extend_from_slice(STATE_MAGIC);
+        v.extend_from_slice(&STATE_VERSION.to_le_bytes());
+        v.extend_from_slice(&self.config_hash().to_le_bytes());
+        v.extend_from_slice(&(payload.len() as u64).to_le_bytes());
+        for x in payload {
             v.extend_from_slice(&x.to_le_bytes());
         }
+        let c = fnv(&v);
+        v.extend_from_slice(&c.to_le_bytes());
         v
     }
 
     /// Restore a state written by [`Simulation::save_state`] of a simulation with the same
     /// configuration. A corrupt, truncated or foreign blob is rejected and leaves `self` unchanged.
     pub fn restore_state(&mut self, blob: &[u8]) -> Result<()> {
-        let bad = |m: &str| Error::new(ErrorKind::State, format!("serialized state rejected: {m}"));
-        if blob.len() < 12 || &blob[..8] != b"ACCPOTST" {
-            return Err(bad("not an accpot state (bad magic)"));
+        let bad =
+            |m: String| Error::new(ErrorKind::State, format!("serialized state rejected: {m}"));
+        if blob.len() < 36 || &blob[..8] != STATE_MAGIC {
+            return Err(bad("not an accpot state (bad magic or too short)".into()));
         }
-        if blob.len() != 12 + 8 * 13 {
-            return Err(bad("wrong length"));
+        let u32_at = |k: usize| u32::from_le_bytes(blob[k..k + 4].try_into().unwrap());
+        let u64_at = |k: usize| u64::from_le_bytes(blob[k..k + 8].try_into().unwrap());
+        let version = u32_at(8);
+        if version != STATE_VERSION {
+            return Err(bad(format!(
+                "format version {version}, this build reads version {STATE_VERSION}"
+            )));
         }
-        let f = |k: usize| f64::from_le_bytes(blob[12 + 8 * k..20 + 8 * k].try_into().unwrap());
-        self.time = f(0);
-        for i in 0..3 {
-            self.inputs.position[i] = f(1 + i);
-            self.inputs.velocity[i] = f(4 + i);
-            self.inputs.acceleration[i] = f(7 + i);
-            self.inputs.external[i] = f(10 + i);
+        let n = u64_at(20);
+        let expected = 28u64
+            .checked_add(n.saturating_mul(8))
+            .and_then(|x| x.checked_add(8));
+        if expected != Some(blob.len() as u64) {
+            return Err(bad(format!(
+                "length {} does not match the {n} values it announces (truncated or padded)",
+                blob.len()
+            )));
         }
-        self.evaluate()
+        let body = &blob[..blob.len() - 8];
+        if fnv(body) != u64_at(blob.len() - 8) {
+            return Err(bad("checksum mismatch (the blob is corrupt)".into()));
+        }
+        if u64_at(12) != self.config_hash() {
+            return Err(bad(
+                "it was saved by a simulation with different parameters".into(),
+            ));
+        }
+        let vals: Vec<f64> = (0..n as usize)
+            .map(|k| f64::from_le_bytes(blob[28 + 8 * k..36 + 8 * k].try_into().unwrap()))
+            .collect();
+        let nf = self.zeta.len();
+        if vals.len() != 2 + 12 + 1 + 6 * nf + OUTPUT_LEN || vals[14] != nf as f64 {
+            return Err(bad(
+                "its free-surface size does not match this simulation".into()
+            ));
+        }
+        if vals.iter().any(|v| !v.is_finite()) {
+            return Err(bad("it holds non-finite values".into()));
+        }
+        self.time = vals[0];
+        self.input_time = vals[1];
+        let c3 = |k: usize| [vals[k], vals[k + 1], vals[k + 2]];
+        self.inputs = Inputs {
+            position: c3(2),
+            velocity: c3(5),
+            acceleration: c3(8),
+            external: c3(11),
+        };
+        let mut k = 15;
+        let mut take = || {
+            let v = vals[k..k + nf].to_vec();
+            k += nf;
+            v
+        };
+        self.zeta = take();
+        self.phi = take();
+        self.d1 = [take(), take()];
+        self.d2 = [take(), take()];
+        self.outputs = Outputs::from_slice(&vals[15 + 6 * nf..]);
+        self.geometry = None;
+        self.last_eval = None;
+        Ok(())
     }
+}
+
+const STATE_MAGIC: &[u8; 8] = b"ACCPOTST";
+const STATE_VERSION: u32 = 1;
+
+fn fnv(bytes: &[u8]) -> u64 {
+    let mut h: u64 = 0xcbf29ce484222325;
+    for b in bytes {
+        h ^= *b as u64;
+        h = h.wrapping_mul(0x100000001b3);
+    }
+    h
 }

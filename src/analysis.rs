@@ -1,0 +1,101 @@
+//! Fourier analysis of forced-motion time series into added mass and damping.
+//!
+//! For `x_j(t) = x0 + A sin(sigma t + phase)` the first harmonic of the hydrodynamic force
+//! (total minus the hydrostatic part on the exact wetted surface) over whole periods is
+//! `F_s sin(sigma t + phase) + F_c cos(sigma t + phase)`; then `a_ij = F_s / (A sigma^2)` and
+//! `b_ij = -F_c / (A sigma)`, so that `F_i = -a_ij x_j'' - b_ij x_j'` (the reference data's
+//! convention). The non-dimensional forms are eqs. (43)-(46) of the paper.
+
+use crate::math::Real;
+use std::f64::consts::PI;
+
+/// First-harmonic coefficients (F_s, F_c) of `f` sampled at `t` over the window
+/// \[t0, t0 + periods T], relative to `sin(sigma t + phase)`. Trapezoidal rule, which is
+/// spectrally accurate for periodic data over whole periods.
+pub fn first_harmonic(
+    t: &[Real],
+    f: &[Real],
+    sigma: Real,
+    phase: Real,
+    t0: Real,
+    periods: usize,
+) -> (Real, Real) {
+    let t1 = t0 + periods as Real * 2.0 * PI / sigma;
+    let mut fs = 0.0;
+    let mut fc = 0.0;
+    for k in 1..t.len() {
+        let (ta, tb) = (t[k - 1], t[k]);
+        if ta < t0 - 1e-9 || tb > t1 + 1e-9 {
+            continue;
+        }
+        let h = tb - ta;
+        let ga = sigma * ta + phase;
+        let gb = sigma * tb + phase;
+        fs += 0.5 * h * (f[k - 1] * ga.sin() + f[k] * gb.sin());
+        fc += 0.5 * h * (f[k - 1] * ga.cos() + f[k] * gb.cos());
+    }
+    let span = t1 - t0;
+    (2.0 * fs / span, 2.0 * fc / span)
+}
+
+/// Harmonic amplitudes |c_k| of orders 0..=order of `f` over the window (order 0 = mean).
+pub fn harmonics(
+    t: &[Real],
+    f: &[Real],
+    sigma: Real,
+    t0: Real,
+    periods: usize,
+    order: usize,
+) -> Vec<Real> {
+    (0..=order)
+        .map(|k| {
+            if k == 0 {
+                let (_, _) = (0, 0);
+                let t1 = t0 + periods as Real * 2.0 * PI / sigma;
+                let mut m = 0.0;
+                for i in 1..t.len() {
+                    if t[i - 1] < t0 - 1e-9 || t[i] > t1 + 1e-9 {
+                        continue;
+                    }
+                    m += 0.5 * (t[i] - t[i - 1]) * (f[i - 1] + f[i]);
+                }
+                m / (t1 - t0)
+            } else {
+                let (s, c) = first_harmonic(t, f, k as Real * sigma, 0.0, t0, periods * k);
+                (s * s + c * c).sqrt()
+            }
+        })
+        .collect()
+}
+
+/// Scale factor of eqs. (43)-(46): `rho A B^n` with n the number of roll indices.
+pub fn nondim_scale(rho: Real, area: Real, beam: Real, i: usize, j: usize) -> Real {
+    let n = (i == 2) as i32 + (j == 2) as i32;
+    rho * area * beam.powi(n)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn recovers_known_coefficients() {
+        let sigma = 1.3;
+        let (a, b, amp, ph) = (2.5, 0.7, 0.2, 0.3);
+        let n = 400;
+        let tt = 6.0 * 2.0 * PI / sigma;
+        let t: Vec<Real> = (0..=n).map(|k| tt * k as Real / n as Real).collect();
+        let f: Vec<Real> = t
+            .iter()
+            .map(|&t| {
+                let g = sigma * t + ph;
+                a * amp * sigma * sigma * g.sin() - b * amp * sigma * g.cos() + 3.0
+            })
+            .collect();
+        let (fs, fc) = first_harmonic(&t, &f, sigma, ph, 2.0 * 2.0 * PI / sigma, 3);
+        assert!((fs / (amp * sigma * sigma) - a).abs() < 1e-12);
+        assert!((-fc / (amp * sigma) - b).abs() < 1e-12);
+        let h = harmonics(&t, &f, sigma, 0.0, 3, 2);
+        assert!((h[0] - 3.0).abs() < 1e-12);
+    }
+}

@@ -1,0 +1,179 @@
+//! The free-surface grid: collocation nodes on z = 0, desingularised sources above them, and the
+//! damping profile of the numerical beach.
+//!
+//! On each side of the body: uniform spacing `dx` out to `fs_wavelengths` wavelengths, then a
+//! beach of `beach_wavelengths` wavelengths whose spacing grows geometrically by `beach_growth`
+//! per node and whose damping rate rises smoothly from 0 to `beach_strength * sigma` (a cosine
+//! ramp). Next to the body the spacing is refined to `near` and grows by 1.2 per node up to
+//! `dx`; the first node sits `first` from the waterline at rest (clear of the body's horizontal
+//! excursion). Each source sits
+//! `desingularisation * (local spacing)` above its node (Cao, Schultz & Beck 1991).
+
+use crate::math::Real;
+
+/// Sizes that define a free-surface grid.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct GridSpec {
+    /// Uniform node spacing near the body \[m].
+    pub dx: Real,
+    /// Length of the uniform part on each side \[m].
+    pub inner: Real,
+    /// Length of the beach on each side \[m].
+    pub beach: Real,
+    /// Spacing growth ratio in the beach.
+    pub growth: Real,
+    /// Peak damping rate \[1/s].
+    pub nu_max: Real,
+    /// Source height over local spacing.
+    pub desing: Real,
+    /// Node spacing next to the body \[m] (graded by 1.2 per node up to `dx`).
+    pub near: Real,
+    /// Distance of the first node from the waterline at rest \[m].
+    pub first: Real,
+}
+
+/// Growth ratio of the spacing from the body's fine spacing to the uniform one.
+pub const NEAR_GROWTH: Real = 1.2;
+
+/// Free-surface nodes, sorted by y.
+#[derive(Debug, Clone, PartialEq)]
+pub struct FreeSurfaceGrid {
+    /// Node positions y \[m] (on z = 0), ascending.
+    pub y: Vec<Real>,
+    /// Source heights above the nodes \[m].
+    pub height: Vec<Real>,
+    /// Damping rate at the nodes \[1/s].
+    pub nu: Vec<Real>,
+    /// Index of the first node right of the body (nodes `..split` are left of it).
+    pub split: usize,
+    /// True when the body pierces the free surface (a gap between the two sides).
+    pub gap: bool,
+}
+
+impl FreeSurfaceGrid {
+    /// A grid with nodes left of `y_left` and right of `y_right` (the waterline points at rest;
+    /// equal for a submerged body, where the grid is continuous).
+    pub fn new(y_left: Real, y_right: Real, spec: &GridSpec) -> Self {
+        // Distances of the nodes from the waterline on one side, with their spacings.
+        let mut d = Vec::new();
+        let mut h = Vec::new();
+        let mut hh = spec.near.min(spec.dx);
+        let mut x = spec.first.max(0.5 * hh);
+        while hh < spec.dx * 0.999 {
+            d.push(x);
+            h.push(hh);
+            hh = (hh * NEAR_GROWTH).min(spec.dx);
+            x += hh;
+        }
+        while x < spec.inner {
+            d.push(x);
+            h.push(spec.dx);
+            x += spec.dx;
+        }
+        let start = x - 0.5 * spec.dx;
+        let mut dx = spec.dx;
+        while x < start + spec.beach {
+            d.push(x);
+            h.push(dx);
+            dx *= spec.growth;
+            x += dx;
+        }
+        let nu_of = |dist: Real| {
+            if dist <= start {
+                0.0
+            } else {
+                let xi = ((dist - start) / spec.beach).min(1.0);
+                spec.nu_max * 0.5 * (1.0 - (std::f64::consts::PI * xi).cos())
+            }
+        };
+        let n = d.len();
+        let mut y = Vec::with_capacity(2 * n);
+        let mut height = Vec::with_capacity(2 * n);
+        let mut nu = Vec::with_capacity(2 * n);
+        for k in (0..n).rev() {
+            y.push(y_left - d[k]);
+            height.push(spec.desing * h[k]);
+            nu.push(nu_of(d[k]));
+        }
+        for k in 0..n {
+            y.push(y_right + d[k]);
+            height.push(spec.desing * h[k]);
+            nu.push(nu_of(d[k]));
+        }
+        Self {
+            y,
+            height,
+            nu,
+            split: n,
+            gap: y_right > y_left,
+        }
+    }
+
+    /// An empty grid (unbounded fluid).
+    pub fn empty() -> Self {
+        Self {
+            y: Vec::new(),
+            height: Vec::new(),
+            nu: Vec::new(),
+            split: 0,
+            gap: false,
+        }
+    }
+
+    /// Number of nodes.
+    pub fn len(&self) -> usize {
+        self.y.len()
+    }
+
+    /// True without a free surface.
+    pub fn is_empty(&self) -> bool {
+        self.y.is_empty()
+    }
+
+    /// Linear interpolation of nodal values `v` at `y`; `None` outside the grid or in the gap
+    /// around the body.
+    pub fn interpolate(&self, v: &[Real], yq: Real) -> Option<Real> {
+        let n = self.y.len();
+        if n < 2 || yq < self.y[0] || yq > self.y[n - 1] {
+            return None;
+        }
+        let k = self.y.partition_point(|&y| y <= yq).clamp(1, n - 1);
+        if self.gap && k == self.split {
+            // Between the last node left of the body and the first right of it.
+            return None;
+        }
+        let (y0, y1) = (self.y[k - 1], self.y[k]);
+        let w = (yq - y0) / (y1 - y0);
+        Some((1.0 - w) * v[k - 1] + w * v[k])
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn layout_is_symmetric_and_graded() {
+        let spec = GridSpec {
+            dx: 1.0,
+            inner: 20.0,
+            beach: 20.0,
+            growth: 1.1,
+            nu_max: 1.0,
+            desing: 1.0,
+            near: 1.0,
+            first: 0.5,
+        };
+        let g = FreeSurfaceGrid::new(-5.0, 5.0, &spec);
+        let n = g.len();
+        assert_eq!(n % 2, 0);
+        for k in 0..n / 2 {
+            assert!((g.y[k] + g.y[n - 1 - k]).abs() < 1e-12);
+        }
+        assert!((g.y[g.split] - 5.5).abs() < 1e-12);
+        assert_eq!(g.nu[g.split], 0.0);
+        assert!(g.nu[n - 1] > 0.9);
+        assert!(g.interpolate(&vec![1.0; n], 0.0).is_none());
+        assert_eq!(g.interpolate(&vec![1.0; n], 7.0), Some(1.0));
+    }
+}

@@ -1,0 +1,431 @@
+//! The instantaneous wetted surface of the body, cut exactly at z = 0, and its panels.
+//!
+//! Panels follow the exact contour: arcs for the circle, straight segments for polygons. The
+//! number of panels on each smooth piece of the wetted contour (between corners and waterline
+//! points) is fixed when the simulation starts, so the panel geometry changes smoothly with the
+//! motion and the force never jumps.
+
+use super::section::{Curve, Section};
+use crate::error::{Error, Result};
+use crate::math::{Real, Vec2, rot90, rotate};
+use std::f64::consts::PI;
+
+/// Position of the body in earth axes: its origin and its roll angle.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Pose {
+    /// Earth-fixed position of the body origin (y, z) \[m].
+    pub origin: Vec2,
+    /// Roll angle \[rad], positive turning +y towards +z.
+    pub angle: Real,
+}
+
+impl Pose {
+    /// A body-coordinate point in earth axes.
+    pub fn to_earth(&self, p: Vec2) -> Vec2 {
+        self.origin + rotate(p, self.angle)
+    }
+
+    /// A body-coordinate direction in earth axes.
+    pub fn dir_to_earth(&self, v: Vec2) -> Vec2 {
+        rotate(v, self.angle)
+    }
+}
+
+/// The exact shape of a panel, earth axes.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum PanelShape {
+    /// Straight segment from `a` to `b`.
+    Straight,
+    /// Circular arc about `centre`, polar angles from `phi0` to `phi1` (increasing).
+    Arc {
+        /// Centre.
+        centre: Vec2,
+        /// Radius.
+        radius: Real,
+        /// Start angle.
+        phi0: Real,
+        /// End angle.
+        phi1: Real,
+    },
+}
+
+/// One body panel in earth axes.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Panel {
+    /// Exact shape.
+    pub shape: PanelShape,
+    /// Start point.
+    pub a: Vec2,
+    /// End point.
+    pub b: Vec2,
+    /// Collocation point: the middle of the panel on the contour.
+    pub mid: Vec2,
+    /// Unit tangent at `mid` (counter-clockwise direction).
+    pub t: Vec2,
+    /// Unit normal at `mid`, into the body.
+    pub n: Vec2,
+    /// Curvature of the contour at `mid` (positive with the centre of curvature in the body).
+    pub kappa: Real,
+    /// Length along the contour \[m].
+    pub length: Real,
+    /// Contour arclength of `mid`, increasing along the wetted surface \[m].
+    pub s: Real,
+    /// Index of the smooth piece of the wetted contour the panel lies on.
+    pub piece: usize,
+}
+
+impl Panel {
+    /// Gauss points of the panel: (point, normal into the body, weight = ds).
+    pub fn quadrature(&self, gx: &[Real], gw: &[Real]) -> Vec<(Vec2, Vec2, Real)> {
+        match self.shape {
+            PanelShape::Straight => gx
+                .iter()
+                .zip(gw)
+                .map(|(&x, &w)| (self.a + (self.b - self.a) * x, self.n, w * self.length))
+                .collect(),
+            PanelShape::Arc {
+                centre,
+                radius,
+                phi0,
+                phi1,
+            } => gx
+                .iter()
+                .zip(gw)
+                .map(|(&x, &w)| {
+                    let phi = phi0 + (phi1 - phi0) * x;
+                    let e = Vec2::new(phi.cos(), phi.sin());
+                    (centre + e * radius, -e, w * radius * (phi1 - phi0))
+                })
+                .collect(),
+        }
+    }
+}
+
+/// The wetted surface at one instant.
+#[derive(Debug, Clone, PartialEq)]
+pub struct WettedSurface {
+    /// Panels in contour order.
+    pub panels: Vec<Panel>,
+    /// True when the whole contour is wetted (no waterline).
+    pub closed: bool,
+    /// Panel index ranges of the smooth pieces.
+    pub pieces: Vec<std::ops::Range<usize>>,
+    /// The two waterline points (left = where the contour enters the water, right = where it
+    /// leaves), earth axes, when the body pierces the free surface.
+    pub waterline: Option<[Vec2; 2]>,
+}
+
+/// How many panels each smooth piece gets; fixed at the start of a run.
+#[derive(Debug, Clone, PartialEq)]
+pub struct PanelPlan {
+    /// Panels per piece.
+    pub counts: Vec<usize>,
+}
+
+/// Clustering of panels towards corners: weight of the cosine part of the spacing.
+const CORNER_CLUSTER: Real = 0.6;
+
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+enum End {
+    Corner,
+    Waterline,
+    Smooth,
+}
+
+fn stretch(u: Real, start: End, end: End) -> Real {
+    let bs = if start == End::Corner {
+        CORNER_CLUSTER
+    } else {
+        0.0
+    };
+    let be = if end == End::Corner {
+        CORNER_CLUSTER
+    } else {
+        0.0
+    };
+    if bs > 0.0 && be > 0.0 {
+        (1.0 - bs) * u + bs * 0.5 * (1.0 - (PI * u).cos())
+    } else if bs > 0.0 {
+        (1.0 - bs) * u + bs * (1.0 - (0.5 * PI * u).cos())
+    } else if be > 0.0 {
+        (1.0 - be) * u + be * (0.5 * PI * u).sin()
+    } else {
+        u
+    }
+}
+
+/// Crossings of the contour with z = 0 (arclengths), and whether the contour is wet at s = 0.
+fn crossings(section: &Section, pose: &Pose) -> Vec<(Real, bool)> {
+    let z = |s: Real| pose.to_earth(section.point(s)).y;
+    // Sample points: every vertex plus a fine uniform sampling (exact for polygons since z is
+    // linear between vertices, and the circle crosses at most twice).
+    let mut samples: Vec<Real> = section.vertices_s();
+    let m = 720;
+    samples.extend((0..m).map(|k| section.perimeter * k as Real / m as Real));
+    samples.sort_by(|a, b| a.partial_cmp(b).unwrap());
+    samples.dedup_by(|a, b| (*a - *b).abs() < 1e-12 * section.perimeter);
+    let mut out = Vec::new();
+    let n = samples.len();
+    for k in 0..n {
+        let s0 = samples[k];
+        let s1 = if k + 1 < n {
+            samples[k + 1]
+        } else {
+            section.perimeter
+        };
+        let (z0, z1) = (z(s0), z(s1));
+        if (z0 >= 0.0) != (z1 >= 0.0) {
+            let (mut lo, mut hi) = (s0, s1);
+            for _ in 0..200 {
+                let mid = 0.5 * (lo + hi);
+                if (z(mid) >= 0.0) == (z0 >= 0.0) {
+                    lo = mid;
+                } else {
+                    hi = mid;
+                }
+                if hi - lo < 1e-15 * section.perimeter {
+                    break;
+                }
+            }
+            // true: the contour enters the water going counter-clockwise.
+            out.push((0.5 * (lo + hi), z0 >= 0.0));
+        }
+    }
+    out
+}
+
+impl WettedSurface {
+    /// The smooth pieces of the wetted contour, as (start, end, start kind, end kind) arclengths.
+    fn pieces_of(
+        section: &Section,
+        pose: &Pose,
+        free_surface: bool,
+    ) -> Result<(Vec<(Real, Real, End, End)>, bool)> {
+        let corners = &section.corners;
+        let p = section.perimeter;
+        let cuts = if free_surface {
+            crossings(section, pose)
+        } else {
+            Vec::new()
+        };
+        if cuts.is_empty() {
+            let wet = !free_surface || pose.to_earth(section.point(0.0)).y < 0.0;
+            if !wet {
+                return Err(Error::numerical(
+                    "the section is entirely out of the water: no wetted surface is left (reduce the motion amplitude or check section.submergence)",
+                ));
+            }
+            if corners.is_empty() {
+                return Ok((vec![(0.0, p, End::Smooth, End::Smooth)], true));
+            }
+            let n = corners.len();
+            let v = (0..n)
+                .map(|k| {
+                    let a = corners[k];
+                    let b = if k + 1 < n {
+                        corners[k + 1]
+                    } else {
+                        corners[0] + p
+                    };
+                    (a, b, End::Corner, End::Corner)
+                })
+                .collect();
+            return Ok((v, true));
+        }
+        if cuts.len() != 2 {
+            return Err(Error::numerical(format!(
+                "the section crosses the free surface {} times; only sections with one wetted part (two waterline points) are supported",
+                cuts.len()
+            )));
+        }
+        let (sa, sb) = if cuts[0].1 {
+            (cuts[0].0, cuts[1].0)
+        } else {
+            (cuts[1].0, cuts[0].0 + p)
+        };
+        let mut inner: Vec<Real> = corners
+            .iter()
+            .flat_map(|&c| [c, c + p])
+            .filter(|&c| c > sa + 1e-9 * p && c < sb - 1e-9 * p)
+            .collect();
+        inner.sort_by(|a, b| a.partial_cmp(b).unwrap());
+        let mut bounds = vec![(sa, End::Waterline)];
+        bounds.extend(inner.into_iter().map(|c| (c, End::Corner)));
+        bounds.push((sb, End::Waterline));
+        let v = bounds
+            .windows(2)
+            .map(|w| (w[0].0, w[1].0, w[0].1, w[1].1))
+            .collect();
+        Ok((v, false))
+    }
+
+    /// Decide how many panels each piece gets, from `total` panels on the whole contour.
+    pub fn plan(
+        section: &Section,
+        pose: &Pose,
+        free_surface: bool,
+        total: usize,
+    ) -> Result<PanelPlan> {
+        let (pieces, _) = Self::pieces_of(section, pose, free_surface)?;
+        let density = total as Real / section.perimeter;
+        let counts = pieces
+            .iter()
+            .map(|(a, b, _, _)| (((b - a) * density).round() as usize).max(3))
+            .collect();
+        Ok(PanelPlan { counts })
+    }
+
+    /// Build the wetted surface at `pose` with the panel counts of `plan` (re-planned with the
+    /// same density if the number of pieces changed).
+    pub fn build(
+        section: &Section,
+        pose: &Pose,
+        free_surface: bool,
+        plan: &PanelPlan,
+        total: usize,
+    ) -> Result<Self> {
+        let (pieces, closed) = Self::pieces_of(section, pose, free_surface)?;
+        let counts = if pieces.len() == plan.counts.len() {
+            plan.counts.clone()
+        } else {
+            Self::plan(section, pose, free_surface, total)?.counts
+        };
+        let mut panels = Vec::new();
+        let mut ranges = Vec::new();
+        for (k, (&(sa, sb, ea, eb), &n)) in pieces.iter().zip(&counts).enumerate() {
+            let start = panels.len();
+            let nodes: Vec<Real> = (0..=n)
+                .map(|i| sa + (sb - sa) * stretch(i as Real / n as Real, ea, eb))
+                .collect();
+            for w in nodes.windows(2) {
+                panels.push(make_panel(section, pose, w[0], w[1], k));
+            }
+            ranges.push(start..panels.len());
+        }
+        for p in &panels {
+            if !(p.length > 0.0) || !p.mid.x.is_finite() || !p.mid.y.is_finite() {
+                return Err(Error::numerical(
+                    "a body panel degenerated (zero length or non-finite position)",
+                ));
+            }
+        }
+        let waterline = if closed {
+            None
+        } else {
+            Some([panels[0].a, panels[panels.len() - 1].b])
+        };
+        Ok(Self {
+            panels,
+            closed,
+            pieces: ranges,
+            waterline,
+        })
+    }
+
+    /// Number of panels.
+    pub fn len(&self) -> usize {
+        self.panels.len()
+    }
+
+    /// True when there are no panels.
+    pub fn is_empty(&self) -> bool {
+        self.panels.is_empty()
+    }
+}
+
+fn make_panel(section: &Section, pose: &Pose, s0: Real, s1: Real, piece: usize) -> Panel {
+    let sm = 0.5 * (s0 + s1);
+    match &section.curve {
+        Curve::Circle { radius } => {
+            let centre = pose.origin;
+            let phi0 = PI / 2.0 + s0 / radius + pose.angle;
+            let phi1 = PI / 2.0 + s1 / radius + pose.angle;
+            let phim = 0.5 * (phi0 + phi1);
+            let e = Vec2::new(phim.cos(), phim.sin());
+            let t = Vec2::new(-phim.sin(), phim.cos());
+            Panel {
+                shape: PanelShape::Arc {
+                    centre,
+                    radius: *radius,
+                    phi0,
+                    phi1,
+                },
+                a: centre + Vec2::new(phi0.cos(), phi0.sin()) * *radius,
+                b: centre + Vec2::new(phi1.cos(), phi1.sin()) * *radius,
+                mid: centre + e * *radius,
+                t,
+                n: -e,
+                kappa: 1.0 / radius,
+                length: radius * (phi1 - phi0),
+                s: sm,
+                piece,
+            }
+        }
+        Curve::Polygon { .. } => {
+            let a = pose.to_earth(section.point(s0));
+            let b = pose.to_earth(section.point(s1));
+            let t = (b - a).normalize();
+            Panel {
+                shape: PanelShape::Straight,
+                a,
+                b,
+                mid: 0.5 * (a + b),
+                t,
+                n: rot90(t),
+                kappa: section.curvature(sm),
+                length: (b - a).norm(),
+                s: sm,
+                piece,
+            }
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn semicircle_wetted_half() {
+        let c = Section::circle(10.0, 0.0);
+        let pose = Pose {
+            origin: Vec2::zeros(),
+            angle: 0.0,
+        };
+        let plan = WettedSurface::plan(&c, &pose, true, 150).unwrap();
+        let w = WettedSurface::build(&c, &pose, true, &plan, 150).unwrap();
+        assert_eq!(w.len(), 75);
+        let [l, r] = w.waterline.unwrap();
+        assert!((l - Vec2::new(-10.0, 0.0)).norm() < 1e-9, "{l}");
+        assert!((r - Vec2::new(10.0, 0.0)).norm() < 1e-9, "{r}");
+        let len: Real = w.panels.iter().map(|p| p.length).sum();
+        assert!((len - PI * 10.0).abs() < 1e-9);
+    }
+
+    #[test]
+    fn box_has_three_wetted_pieces() {
+        let b = Section::rectangle(20.0, 10.0, 10.0);
+        let pose = Pose {
+            origin: Vec2::zeros(),
+            angle: 0.0,
+        };
+        let plan = WettedSurface::plan(&b, &pose, true, 150).unwrap();
+        let w = WettedSurface::build(&b, &pose, true, &plan, 150).unwrap();
+        assert_eq!(w.pieces.len(), 3);
+        let len: Real = w.panels.iter().map(|p| p.length).sum();
+        assert!((len - 40.0).abs() < 1e-9);
+        // Bottom panels point into the body (+z).
+        let mid = &w.panels[w.pieces[1].start + 2];
+        assert!((mid.n - Vec2::new(0.0, 1.0)).norm() < 1e-12);
+    }
+
+    #[test]
+    fn out_of_water_is_an_error() {
+        let c = Section::circle(1.0, 0.0);
+        let pose = Pose {
+            origin: Vec2::new(0.0, 5.0),
+            angle: 0.0,
+        };
+        assert!(WettedSurface::plan(&c, &pose, true, 50).is_err());
+    }
+}

@@ -1,0 +1,314 @@
+//! The Rankine Green function G = ln r / (2 pi) and its integrals over body panels.
+//!
+//! For a panel P and a target point x:
+//! - `S(x) = int_P G(x, q) ds_q` (single layer, constant strength),
+//! - `D(x) = int_P dG/dn_q(x, q) ds_q` (double layer; n_q the panel normal into the body),
+//!
+//! and their gradients with respect to x. Straight panels use closed forms; arcs use
+//! Gauss-Legendre quadrature on the exact arc, split adaptively near the target, with the
+//! logarithmic singularity subtracted analytically when the target is the panel's own midpoint.
+
+use crate::geometry::{Panel, PanelShape};
+use crate::math::{Real, Vec2, cross, gauss_legendre};
+use std::f64::consts::PI;
+use std::sync::OnceLock;
+
+const INV_2PI: Real = 1.0 / (2.0 * PI);
+
+/// Influence of one panel at one target.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct Influence {
+    /// Single-layer integral S.
+    pub s: Real,
+    /// Double-layer integral D (principal value 0 on the panel's own midpoint of a straight
+    /// panel; the free term 1/2 is not included).
+    pub d: Real,
+}
+
+/// Gradients of the influence with respect to the target.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct InfluenceGradient {
+    /// grad S.
+    pub s: Vec2,
+    /// grad D.
+    pub d: Vec2,
+}
+
+/// G and grad_x G of a point source at `y`.
+#[inline]
+pub fn point_source(x: Vec2, y: Vec2) -> (Real, Vec2) {
+    let r = x - y;
+    let r2 = r.norm_squared();
+    (0.5 * INV_2PI * r2.ln(), r * (INV_2PI / r2))
+}
+
+struct Rule {
+    x: Vec<Real>,
+    w: Vec<Real>,
+}
+
+fn rule8() -> &'static Rule {
+    static R: OnceLock<Rule> = OnceLock::new();
+    R.get_or_init(|| {
+        let (x, w) = gauss_legendre(8);
+        Rule { x, w }
+    })
+}
+
+fn rule16() -> &'static Rule {
+    static R: OnceLock<Rule> = OnceLock::new();
+    R.get_or_init(|| {
+        let (x, w) = gauss_legendre(16);
+        Rule { x, w }
+    })
+}
+
+/// Closed-form integrals over the straight segment a-b (normal `n` = e_x x t).
+fn straight(x: Vec2, a: Vec2, b: Vec2, self_panel: bool) -> Influence {
+    let l = (b - a).norm();
+    let t = (b - a) / l;
+    let n = Vec2::new(-t.y, t.x);
+    let u = (x - a).dot(&t);
+    let v = (x - a).dot(&n);
+    let f = |w: Real| {
+        let r2 = w * w + v * v;
+        let lg = if r2 > 0.0 { 0.5 * r2.ln() } else { 0.0 };
+        let at = if v != 0.0 { v * (w / v).atan() } else { 0.0 };
+        w * lg - w + at
+    };
+    let s = INV_2PI * (f(u) - f(u - l));
+    let d = if self_panel {
+        0.0
+    } else {
+        let alpha = cross(a - x, b - x).atan2((a - x).dot(&(b - x)));
+        -INV_2PI * alpha
+    };
+    Influence { s, d }
+}
+
+fn straight_gradient(x: Vec2, a: Vec2, b: Vec2) -> InfluenceGradient {
+    let l = (b - a).norm();
+    let t = (b - a) / l;
+    let n = Vec2::new(-t.y, t.x);
+    let da = a - x;
+    let db = b - x;
+    let alpha = cross(da, db).atan2(da.dot(&db));
+    let gs = (t * (da.norm().ln() - db.norm().ln()) + n * alpha) * INV_2PI;
+    let grad_theta = |d: Vec2| Vec2::new(d.y, -d.x) / d.norm_squared();
+    let galpha = grad_theta(db) - grad_theta(da);
+    InfluenceGradient {
+        s: gs,
+        d: -galpha * INV_2PI,
+    }
+}
+
+/// Adaptive Gauss quadrature over the arc phi in [p0, p1] of f(q, n_q) ds.
+fn arc_adaptive<T, F>(x: Vec2, c: Vec2, r: Real, p0: Real, p1: Real, depth: u32, f: &F, acc: &mut T)
+where
+    T: std::ops::AddAssign,
+    F: Fn(Vec2, Vec2, Real) -> T,
+{
+    let pm = 0.5 * (p0 + p1);
+    let qm = c + Vec2::new(pm.cos(), pm.sin()) * r;
+    let len = r * (p1 - p0);
+    let dist = (x - qm).norm();
+    if dist > 1.6 * len || depth >= 40 {
+        let g = rule8();
+        for (&gx, &gw) in g.x.iter().zip(&g.w) {
+            let phi = p0 + (p1 - p0) * gx;
+            let e = Vec2::new(phi.cos(), phi.sin());
+            *acc += f(c + e * r, -e, gw * len);
+        }
+    } else {
+        arc_adaptive(x, c, r, p0, pm, depth + 1, f, acc);
+        arc_adaptive(x, c, r, pm, p1, depth + 1, f, acc);
+    }
+}
+
+#[derive(Clone, Copy, Default)]
+struct Pair(Real, Real);
+impl std::ops::AddAssign for Pair {
+    fn add_assign(&mut self, o: Self) {
+        self.0 += o.0;
+        self.1 += o.1;
+    }
+}
+#[derive(Clone, Copy, Default)]
+struct Pair2(Vec2, Vec2);
+impl std::ops::AddAssign for Pair2 {
+    fn add_assign(&mut self, o: Self) {
+        self.0 += o.0;
+        self.1 += o.1;
+    }
+}
+
+fn kernel(x: Vec2, q: Vec2, nq: Vec2, w: Real) -> Pair {
+    let d = q - x;
+    let r2 = d.norm_squared();
+    Pair(0.5 * INV_2PI * r2.ln() * w, INV_2PI * d.dot(&nq) / r2 * w)
+}
+
+fn kernel_gradient(x: Vec2, q: Vec2, nq: Vec2, w: Real) -> Pair2 {
+    let d = q - x;
+    let r2 = d.norm_squared();
+    let gs = -d / r2 * (INV_2PI * w);
+    let gd = (-nq / r2 + d * (2.0 * d.dot(&nq) / (r2 * r2))) * (INV_2PI * w);
+    Pair2(gs, gd)
+}
+
+/// S and D of `panel` at `x`; `self_panel` when `x` is the panel's own collocation point.
+pub fn influence(x: Vec2, panel: &Panel, self_panel: bool) -> Influence {
+    match panel.shape {
+        PanelShape::Straight => straight(x, panel.a, panel.b, self_panel),
+        PanelShape::Arc {
+            centre,
+            radius,
+            phi0,
+            phi1,
+        } => {
+            if self_panel {
+                // ln|x - q| = ln|s - s_x| + ln(|x - q| / |s - s_x|); the second part is smooth.
+                let g = rule16();
+                let pm = 0.5 * (phi0 + phi1);
+                let len = radius * (phi1 - phi0);
+                let mut s = 0.0;
+                let mut d = 0.0;
+                for (&gx, &gw) in g.x.iter().zip(&g.w) {
+                    let phi = phi0 + (phi1 - phi0) * gx;
+                    let e = Vec2::new(phi.cos(), phi.sin());
+                    let q = centre + e * radius;
+                    let dq = q - x;
+                    let r = dq.norm();
+                    let arc = (radius * (phi - pm)).abs();
+                    s += (r / arc).ln() * gw * len;
+                    d += dq.dot(&(-e)) / (r * r) * gw * len;
+                }
+                let h = 0.5 * len;
+                // int_{-h}^{h} ln|w| dw = 2 (h ln h - h)
+                s += 2.0 * (h * h.ln() - h);
+                Influence {
+                    s: INV_2PI * s,
+                    d: INV_2PI * d,
+                }
+            } else {
+                let mut acc = Pair::default();
+                let f = |q, nq, w| kernel(x, q, nq, w);
+                arc_adaptive(x, centre, radius, phi0, phi1, 0, &f, &mut acc);
+                Influence { s: acc.0, d: acc.1 }
+            }
+        }
+    }
+}
+
+/// grad_x S and grad_x D of `panel` at `x` (x not on the panel).
+pub fn influence_gradient(x: Vec2, panel: &Panel) -> InfluenceGradient {
+    match panel.shape {
+        PanelShape::Straight => straight_gradient(x, panel.a, panel.b),
+        PanelShape::Arc {
+            centre,
+            radius,
+            phi0,
+            phi1,
+        } => {
+            let mut acc = Pair2::default();
+            let f = |q, nq, w| kernel_gradient(x, q, nq, w);
+            arc_adaptive(x, centre, radius, phi0, phi1, 0, &f, &mut acc);
+            InfluenceGradient { s: acc.0, d: acc.1 }
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::geometry::{Pose, Section, WettedSurface};
+
+    fn brute(x: Vec2, a: Vec2, b: Vec2) -> (Real, Real, Vec2, Vec2) {
+        let n = 200_000;
+        let (mut s, mut d, mut gs, mut gd) = (0.0, 0.0, Vec2::zeros(), Vec2::zeros());
+        let l = (b - a).norm();
+        let t = (b - a) / l;
+        let nq = Vec2::new(-t.y, t.x);
+        for k in 0..n {
+            let q = a + (b - a) * ((k as Real + 0.5) / n as Real);
+            let w = l / n as Real;
+            let p = kernel(x, q, nq, w);
+            let g = kernel_gradient(x, q, nq, w);
+            s += p.0;
+            d += p.1;
+            gs += g.0;
+            gd += g.1;
+        }
+        (s, d, gs, gd)
+    }
+
+    #[test]
+    fn straight_closed_forms_match_quadrature() {
+        let a = Vec2::new(0.3, -0.2);
+        let b = Vec2::new(1.4, 0.5);
+        for x in [
+            Vec2::new(2.0, 1.0),
+            Vec2::new(0.5, 0.6),
+            Vec2::new(-1.0, -3.0),
+        ] {
+            let i = straight(x, a, b, false);
+            let g = straight_gradient(x, a, b);
+            let (s, d, gs, gd) = brute(x, a, b);
+            assert!((i.s - s).abs() < 1e-8, "{} {}", i.s, s);
+            assert!((i.d - d).abs() < 1e-8, "{} {}", i.d, d);
+            assert!((g.s - gs).norm() < 1e-8);
+            assert!((g.d - gd).norm() < 1e-7, "{} {}", g.d, gd);
+        }
+    }
+
+    #[test]
+    fn closed_contour_double_layer_sums_to_minus_half() {
+        // Gauss: int over a closed contour of dG/dn_q (n into the body) is -1/2 at a smooth
+        // boundary point, the free term being +1/2 ... so D summed + 1/2 = 0 at exterior limits.
+        for sec in [Section::circle(3.0, 0.0), Section::rectangle(4.0, 2.0, 1.0)] {
+            let pose = Pose {
+                origin: Vec2::zeros(),
+                angle: 0.3,
+            };
+            let plan = WettedSurface::plan(&sec, &pose, false, 64).unwrap();
+            let w = WettedSurface::build(&sec, &pose, false, &plan, 64).unwrap();
+            let x = w.panels[5].mid;
+            let sum: Real = w
+                .panels
+                .iter()
+                .enumerate()
+                .map(|(j, p)| influence(x, p, j == 5).d)
+                .sum();
+            assert!((sum + 0.5).abs() < 1e-10, "{sum}");
+            let far = Vec2::new(30.0, 7.0);
+            let sum: Real = w.panels.iter().map(|p| influence(far, p, false).d).sum();
+            assert!(sum.abs() < 1e-12, "{sum}");
+        }
+    }
+}
+
+/// dS/dn_x of a panel at its own midpoint, the limit from the fluid side (n into the body):
+/// the jump -1/2 plus the principal value (zero on a straight panel).
+pub fn self_normal_derivative(panel: &Panel) -> Real {
+    match panel.shape {
+        PanelShape::Straight => -0.5,
+        PanelShape::Arc {
+            centre,
+            radius,
+            phi0,
+            phi1,
+        } => {
+            let g = rule16();
+            let len = radius * (phi1 - phi0);
+            let x = panel.mid;
+            let mut pv = 0.0;
+            for (&gx, &gw) in g.x.iter().zip(&g.w) {
+                let phi = phi0 + (phi1 - phi0) * gx;
+                let q = centre + Vec2::new(phi.cos(), phi.sin()) * radius;
+                let d = x - q;
+                pv += d.dot(&panel.n) / d.norm_squared() * gw * len;
+            }
+            -0.5 + INV_2PI * pv
+        }
+    }
+}
