@@ -36,12 +36,26 @@ def reference(stop=STOP, step=STEP, params=None, input_csv=None):
     return {name: data[:, k] for k, name in enumerate(rows[0])}
 
 
+def _units():
+    md = read_model_description(FMU2)
+    units = {v.name: v.unit or (v.declaredType.unit if v.declaredType else None) for v in md.modelVariables}
+    units["time"] = "s"
+    return units
+
+
 def assert_close(actual, expected, names, rtol=1e-12, what=""):
-    """Each column equal to rtol relative to the column's largest magnitude (at least 1)."""
+    """Each column equal to rtol relative to the largest magnitude among the expected columns of
+    the same unit (at least 1): a sway force that is round-off noise next to a heave force of
+    1.6e6 N/m is compared at the force level, not at its own."""
+    units = _units()
+    scale_of = {}
+    for n in expected:
+        u = units.get(n)
+        scale_of[u] = max(scale_of.get(u, 1.0), float(np.max(np.abs(expected[n]))))
     for n in names:
         a, e = np.asarray(actual[n], dtype=float), np.asarray(expected[n], dtype=float)
         assert a.shape == e.shape, f"{what}{n}: {a.shape} vs {e.shape}"
-        scale = max(1.0, float(np.max(np.abs(e))))
+        scale = scale_of[units.get(n)]
         err = float(np.max(np.abs(a - e)))
         assert err <= rtol * scale, f"{what}{n}: max deviation {err:g} (scale {scale:g})"
 
