@@ -119,3 +119,19 @@ def test_an_offsets_file_from_the_resources_folder_is_found(fmu, md2):
         simulate_fmu(fmu, stop_time=0.05, output_interval=0.05, start_values=start)
     except Exception as e:  # a solver error is allowed, a missing file is not
         assert "no such file" not in str(e)
+
+
+@pytest.mark.parametrize("version", [2, 3])
+def test_a_step_that_fails_numerically_is_an_error_and_the_host_survives(version, unzipped, capfd):
+    """A heave amplitude of four radii lifts the circle out of the water within a few steps."""
+    m = Master(version, unzipped[version], params={"motion.heave.amplitude": 40.0, "motion.ramp_time": 0.0})
+    with pytest.raises(FMICallException):
+        for _ in range(200):
+            m.step(0.05)
+    text = messages(capfd)
+    assert "DoStep" in text and "error" in text.lower(), text
+    # The instance refuses to go on, but a reset brings it back.
+    with pytest.raises(FMICallException):
+        m.step(0.05)
+    m.fmu.reset()
+    m.fmu.freeInstance()
