@@ -343,13 +343,13 @@ impl Instance {
                 format!("start time {start} is not finite"),
             ));
         }
-        if let Some(s) = stop {
-            if !(s.is_finite() && s >= start) {
-                return Err(err(
-                    ErrorKind::InvalidInput,
-                    format!("stop time {s} is not a finite time after the start time {start}"),
-                ));
-            }
+        if let Some(s) = stop
+            && !(s.is_finite() && s >= start)
+        {
+            return Err(err(
+                ErrorKind::InvalidInput,
+                format!("stop time {s} is not a finite time after the start time {start}"),
+            ));
         }
         self.start_time = start;
         self.stop_time = stop;
@@ -536,13 +536,13 @@ impl Instance {
             ));
         }
         let end = t + h;
-        if let Some(stop) = self.stop_time {
-            if end > stop + 1e-9 * (1.0 + stop.abs()) {
-                return Err(err(
-                    ErrorKind::InvalidInput,
-                    format!("step to t = {end} goes past the stop time {stop}"),
-                ));
-            }
+        if let Some(stop) = self.stop_time
+            && end > stop + 1e-9 * (1.0 + stop.abs())
+        {
+            return Err(err(
+                ErrorKind::InvalidInput,
+                format!("step to t = {end} goes past the stop time {stop}"),
+            ));
         }
         let start = self.start_time;
         let result = (|| {
