@@ -1,5 +1,6 @@
-//! The FMI boundary: an FMI-independent instance layer ([`instance`]), the variable table
-//! ([`variables`]) with the model descriptions generated from it ([`model_description`]), and
+//! The FMI boundary: an FMI-independent instance layer ([`instance`](crate::fmi::instance)), the variable table
+//! ([`variables`](crate::fmi::variables)) with the model descriptions generated from it
+//! ([`model_description`](crate::fmi::model_description)), and
 //! the exported C functions of FMI 2.0 (`fmi2`, cargo feature `fmi2`) and FMI 3.0 (`fmi3`,
 //! cargo feature `fmi3`).
 //!
