@@ -205,6 +205,8 @@ pub enum Param {
     BeachGrowth,
     BeachStrength,
     Desingularisation,
+    FsRefinement,
+    FsClearance,
     WaveFrequency,
     Formulation,
     Step,
@@ -258,6 +260,8 @@ impl Param {
             Param::BeachGrowth => R(c.mesh.beach_growth),
             Param::BeachStrength => R(c.mesh.beach_strength),
             Param::Desingularisation => R(c.mesh.desingularisation),
+            Param::FsRefinement => R(c.mesh.fs_refinement),
+            Param::FsClearance => R(c.mesh.fs_clearance),
             Param::WaveFrequency => R(c.mesh.wave_frequency),
             Param::Formulation => I(c.solver.formulation as i64 + 1),
             Param::Step => R(c.solver.step),
@@ -343,6 +347,8 @@ impl Param {
             Param::BeachGrowth => c.mesh.beach_growth = real(&v)?,
             Param::BeachStrength => c.mesh.beach_strength = real(&v)?,
             Param::Desingularisation => c.mesh.desingularisation = real(&v)?,
+            Param::FsRefinement => c.mesh.fs_refinement = real(&v)?,
+            Param::FsClearance => c.mesh.fs_clearance = real(&v)?,
             Param::WaveFrequency => c.mesh.wave_frequency = real(&v)?,
             Param::Formulation => {
                 c.solver.formulation = Formulation::ALL[choice(&v, EnumType::Formulation)?]
@@ -751,6 +757,22 @@ fn build() -> Table {
         Param::Desingularisation,
     );
     b.param(
+        "mesh.fs_refinement",
+        Real,
+        None,
+        (1.0, 100.0),
+        "Uniform free-surface spacing over the spacing next to the body",
+        Param::FsRefinement,
+    );
+    b.param(
+        "mesh.fs_clearance",
+        Real,
+        Some(M),
+        (0.0, 1e3),
+        "Distance from the waterline at rest to the first free-surface node; 0 = automatic",
+        Param::FsClearance,
+    );
+    b.param(
         "mesh.wave_frequency",
         Real,
         Some(RAD_S),
@@ -1112,6 +1134,54 @@ mod tests {
             }
         }
         assert_eq!(c, Config::default());
+    }
+
+    /// Every leaf of `Config` is a parameter of the table: a field added to the configuration
+    /// without a variable fails here.
+    #[test]
+    fn every_config_field_is_a_parameter() {
+        let text = format!("{:#?}", Config::default());
+        let leaves = text
+            .lines()
+            .map(str::trim)
+            .filter(|l| l.ends_with(',') && !l.ends_with("},") && !l.ends_with("],"))
+            .count();
+        let params = Table::get()
+            .variables
+            .iter()
+            .filter(|v| matches!(v.binding, Binding::Param(_)))
+            .count();
+        assert_eq!(leaves, params, "{text}");
+    }
+
+    /// The declared ranges are those `Config::validate` enforces: just outside a bound is
+    /// rejected, naming the parameter.
+    #[test]
+    fn values_beyond_the_declared_ranges_are_rejected_by_validate() {
+        for v in &Table::get().variables {
+            let Binding::Param(p) = v.binding else {
+                continue;
+            };
+            for (bound, outside) in [(v.min, -1.0), (v.max, 1.0)] {
+                let Some(b) = bound else { continue };
+                let mut c = Config::default();
+                if v.name == "section.beam" || v.name == "section.draft" {
+                    c.section.shape = SectionShape::Box;
+                }
+                let x = b + outside * (1e-6 * b.abs()).max(1e-3);
+                let value = match v.kind {
+                    Kind::Integer => Value::Integer((b + outside) as i64),
+                    _ => Value::Real(x),
+                };
+                if p.set(&mut c, &v.name, value).is_err() {
+                    continue;
+                }
+                let e = c
+                    .validate()
+                    .expect_err(&format!("{} = {x} accepted", v.name));
+                assert!(e.message().contains(&v.name), "{}: {e}", v.name);
+            }
+        }
     }
 
     #[test]
