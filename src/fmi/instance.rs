@@ -706,12 +706,11 @@ impl Instance {
         let mut s = decode(blob)?;
         if let Some(state) = s.blob.take() {
             // The blob of the simulation: rebuild a simulation of the saved configuration and
-            // restore into it (reusing this instance's when the configuration is the same).
+            // restore into it.
             let resolved = resolve(&s.config, self.resources.as_deref())?;
-            let mut sim = match &self.sim {
-                Some(sim) if !self.sim_stale && *sim.config() == resolved => sim.clone(),
-                _ => Simulation::new(resolved)?,
-            };
+            // Always into a new simulation, so that the result cannot depend on what this
+            // instance did before (the same as restoring in a fresh process).
+            let mut sim = Simulation::new(resolved)?;
             sim.restore_state(&state)?;
             s.sim = Some(sim);
         }
