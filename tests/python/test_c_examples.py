@@ -99,3 +99,24 @@ def test_fmpy_example_writes_a_png(tmpdir_path):
     subprocess.run([sys.executable, os.path.join(ROOT, "examples", "fmpy_forced_heave.py"), "0.5", png], check=True, capture_output=True)
     with open(png, "rb") as f:
         assert f.read(8) == b"\x89PNG\r\n\x1a\n"
+
+
+@pytest.mark.parametrize("version", [2, 3])
+def test_rust_declarations_of_every_export_agree_with_the_official_header(tmpdir_path, version):
+    import re
+
+    header = os.path.join(tmpdir_path, f"fmi{version}_exports.h")
+    subprocess.run(
+        ["cbindgen", "--quiet", "--config", "examples/c/fmi_exports.toml", f"src/fmi/fmi{version}.rs", "--output", header],
+        cwd=ROOT, check=True,
+    )
+    declared = set(re.findall(rf"\b(fmi{version}\w+)\(", open(header).read()))
+    official = set(re.findall(rf"FMI{version}_Export\s+fmi{version}\w+TYPE\s+(fmi{version}\w+);",
+                              open(os.path.join(FMPY_HEADERS, f"fmi{version}Functions.h")).read()))
+    assert declared == official
+    src = os.path.join(tmpdir_path, "check.c")
+    with open(src, "w") as f:
+        f.write(f'#include "fmi{version}Functions.h"\n#include "fmi{version}_exports.h"\n')
+    r = subprocess.run(["gcc", *CFLAGS, "-I" + FMPY_HEADERS, "-I" + tmpdir_path, "-c", src, "-o", src + ".o"],
+                       capture_output=True, text=True)
+    assert r.returncode == 0, r.stderr
