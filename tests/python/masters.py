@@ -3,7 +3,7 @@
 Run as a separate process by test_masters.py, so that a crash of a master cannot take the test
 session down: `python masters.py libcosim CASE_DIR STOP STEP NAME...` (CASE_DIR holds
 OspSystemStructure.xml, accpot.fmu and accpot_OspModelDescription.xml) or
-`python masters.py ecos FMU STOP STEP NAME...`.
+`python masters.py ecos FMU STOP STEP NAME...`. Both set section.radius = 9.5.
 """
 
 import json
@@ -44,9 +44,10 @@ def ecos(fmu, stop, step, names):
 
     ss = EcosSimulationStructure()
     ss.add_model("hydro", fmu)
+    ss.add_parameter_set("p", {"hydro::section.radius": 9.5})
     n_steps = int(round(stop / step))
     with EcosSimulation(structure=ss, step_size=step) as sim:
-        sim.init()
+        sim.init(parameter_set="p")
         sim.step(n_steps)
         values = {n: sim.get_real(f"hydro::{n}") for n in names}
         sim.terminate()

@@ -59,7 +59,7 @@ def test_libcosim_runs_the_fmi2_fmu_from_an_osp_system_structure(tmpdir_path):
 
 
 def test_ecos_runs_both_fmus_like_fmpy():
-    ref = simulate_fmu(FMU2, stop_time=STOP, output_interval=STEP)
+    ref = simulate_fmu(FMU2, stop_time=STOP, output_interval=STEP, start_values={"section.radius": 9.5})
     for fmu in (FMU2, FMU3):
         res = run_master("ecos", fmu, repr(STOP), repr(STEP), *NAMES)
         for name in NAMES:
