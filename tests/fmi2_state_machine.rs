@@ -60,7 +60,7 @@ fn coarse(c: fmi2Component) {
 }
 
 /// A new instance brought into `mode`.
-fn instance_in(mode: Mode, log: &Log, cb: &fmi2CallbackFunctions) -> fmi2Component {
+fn instance_in(mode: Mode, cb: &fmi2CallbackFunctions) -> fmi2Component {
     let token = CString::new(Table::get().token()).unwrap();
     let c = unsafe {
         fmi2Instantiate(
@@ -74,7 +74,6 @@ fn instance_in(mode: Mode, log: &Log, cb: &fmi2CallbackFunctions) -> fmi2Compone
         )
     };
     assert!(!c.is_null());
-    let _ = log;
     unsafe {
         coarse(c);
         if mode == Mode::Instantiated {
@@ -232,7 +231,7 @@ fn every_call_in_every_mode() {
     let mut failures = Vec::new();
     for (name, call, allowed) in calls() {
         for mode in MODES {
-            let c = instance_in(mode, &log, &cb);
+            let c = instance_in(mode, &cb);
             log.lock().unwrap().clear();
             let status = call(c);
             let expected = if allowed.contains(&mode) {

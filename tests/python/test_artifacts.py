@@ -72,3 +72,28 @@ def test_c_header_is_not_stale(tmp_path):
     out = tmp_path / "accpot.h"
     subprocess.run(["cbindgen", "--config", "cbindgen.toml", "--crate", "accpot", "--output", str(out), "--quiet"], cwd=ROOT, check=True)
     assert out.read_text() == open(os.path.join(ROOT, "include", "accpot.h")).read(), "include/accpot.h is stale: regenerate it with cbindgen"
+
+
+def test_model_structure_declares_the_acceleration_feedthrough():
+    """FMI 2 by 1-based index, FMI 3 by value reference: every force total depends on every
+    input acceleration; wave elevations depend on no input."""
+    for fmu in (FMU2, FMU3):
+        root = ET.parse(zipfile.ZipFile(fmu).open("modelDescription.xml")).getroot()
+        variables = [v for v in root.find("ModelVariables")]
+        name = lambda v: v.get("name")
+        if fmu == FMU2:
+            key = {str(i + 1): name(v) for i, v in enumerate(variables)}
+            unknowns = root.find("ModelStructure/Outputs").findall("Unknown")
+            ref = "index"
+        else:
+            key = {v.get("valueReference"): name(v) for v in variables}
+            unknowns = root.find("ModelStructure").findall("Output")
+            ref = "valueReference"
+        deps = {key[u.get(ref)]: {key[d] for d in u.get("dependencies", "").split()} for u in unknowns}
+        accelerations = {f"input.{d}.acceleration" for d in ("sway", "heave", "roll")}
+        for d in ("sway", "heave", "roll"):
+            assert accelerations <= deps[f"force.{d}.total"], fmu
+            assert not (accelerations & deps[f"force.{d}.memory"]), fmu
+        assert deps["wave.1.elevation"] == set()
+        outputs = [name(v) for v in variables if v.get("causality") == "output"]
+        assert sorted(deps) == sorted(outputs)
