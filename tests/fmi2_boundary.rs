@@ -670,3 +670,45 @@ fn one_instance_driven_from_different_threads_in_turn() {
     }
     assert_eq!(bits(&f.outputs()), bits(&library_outputs(&sim)));
 }
+
+#[test]
+fn the_simulation_clock_starts_at_the_start_time_and_stops_at_the_stop_time() {
+    let f = Fmu::new();
+    unsafe {
+        assert_eq!(
+            fmi2SetupExperiment(f.c, fmi2False, 0.0, 100.0, fmi2True, 100.0 + 2.0 * H),
+            fmi2OK
+        );
+        assert_eq!(fmi2EnterInitializationMode(f.c), fmi2OK);
+        assert_eq!(fmi2ExitInitializationMode(f.c), fmi2OK);
+        assert_eq!(fmi2DoStep(f.c, 100.0, H, fmi2True), fmi2OK);
+        assert_eq!(fmi2DoStep(f.c, 100.0 + H, H, fmi2True), fmi2OK);
+        let mut sim = Simulation::new(Config::default()).unwrap();
+        sim.step_to(100.0 + H - 100.0).unwrap();
+        sim.step_to(100.0 + H + H - 100.0).unwrap();
+        assert_eq!(bits(&f.outputs()), bits(&library_outputs(&sim)));
+        assert_eq!(fmi2DoStep(f.c, 100.0 + 2.0 * H, H, fmi2True), fmi2Error);
+        assert!(f.last_error().contains("stop time"), "{}", f.last_error());
+    }
+}
+
+#[test]
+fn debug_logging_categories_are_checked() {
+    let f = Fmu::new();
+    unsafe {
+        let cats = [c"logEvents".as_ptr(), c"logStatusError".as_ptr()];
+        assert_eq!(fmi2SetDebugLogging(f.c, fmi2True, 2, cats.as_ptr()), fmi2OK);
+        assert_eq!(fmi2EnterInitializationMode(f.c), fmi2OK);
+        assert!(
+            f.messages()
+                .iter()
+                .any(|m| m.contains("entered initialization mode"))
+        );
+        let bad = [c"logNothing".as_ptr()];
+        assert_eq!(
+            fmi2SetDebugLogging(f.c, fmi2True, 1, bad.as_ptr()),
+            fmi2Error
+        );
+        assert!(f.last_error().contains("logNothing"));
+    }
+}
