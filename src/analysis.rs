@@ -99,3 +99,112 @@ mod tests {
         assert!((h[0] - 3.0).abs() < 1e-12);
     }
 }
+
+use crate::config::{Config, Dof, MotionMode};
+use crate::error::{Error, Result};
+use crate::sim::{Outputs, Simulation};
+
+/// Added mass and damping of one forced-motion run: the column of the forced degree of freedom.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Coefficients {
+    /// The forced degree of freedom (column j).
+    pub forced: Dof,
+    /// Forcing frequency \[rad/s].
+    pub sigma: Real,
+    /// Forcing amplitude \[m or rad].
+    pub amplitude: Real,
+    /// a_ij for i = sway, heave, roll \[kg/m, kg, kg m] per unit length.
+    pub added_mass: [Real; 3],
+    /// b_ij \[kg/(m s), ...].
+    pub damping: [Real; 3],
+    /// a'_ij, eqs. (43)-(46).
+    pub added_mass_nd: [Real; 3],
+    /// b'_ij.
+    pub damping_nd: [Real; 3],
+    /// Submerged area at rest A \[m2].
+    pub area: Real,
+    /// Beam at the waterline at rest B \[m] (the width for a submerged section).
+    pub beam: Real,
+    /// Every output sample of the run.
+    pub series: Vec<Outputs>,
+}
+
+/// The number of periods at the end of a run that the Fourier analysis uses.
+pub const ANALYSIS_PERIODS: usize = 3;
+
+/// Run `config` (whose `forced` degree of freedom must be harmonic) for `periods` periods at
+/// `steps_per_period` steps and analyse the last [`ANALYSIS_PERIODS`] periods.
+pub fn forced_coefficients(
+    config: &Config,
+    forced: Dof,
+    periods: usize,
+    steps_per_period: usize,
+) -> Result<Coefficients> {
+    let m = config.motion[forced.index()];
+    if m.mode != MotionMode::Harmonic || m.amplitude <= 0.0 {
+        return Err(Error::parameter(
+            &format!("motion.{}.mode", forced.name()),
+            m.mode.name(),
+            "the forced degree of freedom must be harmonic with a positive amplitude",
+        ));
+    }
+    if periods <= ANALYSIS_PERIODS + 1 {
+        return Err(Error::parameter(
+            "periods",
+            periods,
+            &format!(
+                "must be more than {} (the last {ANALYSIS_PERIODS} are analysed, the ramp comes first)",
+                ANALYSIS_PERIODS + 1
+            ),
+        ));
+    }
+    if steps_per_period < 4 {
+        return Err(Error::parameter(
+            "steps_per_period",
+            steps_per_period,
+            "must be at least 4",
+        ));
+    }
+    let sigma = m.frequency;
+    let period = 2.0 * PI / sigma;
+    let mut cfg = config.clone();
+    cfg.solver.step = period / steps_per_period as Real;
+    let mut sim = Simulation::new(cfg)?;
+    let (area, beam) = sim.section_measures();
+    let mut series = vec![sim.outputs().clone()];
+    let n = periods * steps_per_period;
+    for k in 1..=n {
+        sim.step_to(k as Real * period / steps_per_period as Real)?;
+        series.push(sim.outputs().clone());
+    }
+    let t: Vec<Real> = series.iter().map(|o| o.time).collect();
+    let t0 = (periods - ANALYSIS_PERIODS) as Real * period;
+    let rho = config.fluid.density;
+    let g = config.fluid.gravity;
+    let mut c = Coefficients {
+        forced,
+        sigma,
+        amplitude: m.amplitude,
+        added_mass: [0.0; 3],
+        damping: [0.0; 3],
+        added_mass_nd: [0.0; 3],
+        damping_nd: [0.0; 3],
+        area,
+        beam,
+        series: Vec::new(),
+    };
+    for i in 0..3 {
+        let f: Vec<Real> = series
+            .iter()
+            .map(|o| o.force_total[i] - o.force_hydrostatic[i])
+            .collect();
+        let (fs, fc) = first_harmonic(&t, &f, sigma, m.phase, t0, ANALYSIS_PERIODS);
+        c.added_mass[i] = fs / (m.amplitude * sigma * sigma);
+        c.damping[i] = -fc / (m.amplitude * sigma);
+        let scale = nondim_scale(rho, area, beam, i, forced.index());
+        c.added_mass_nd[i] = c.added_mass[i] / scale;
+        c.damping_nd[i] = c.damping[i] / scale * (beam / (2.0 * g)).sqrt();
+    }
+    c.series = series;
+    Ok(c)
+}

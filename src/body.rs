@@ -11,8 +11,8 @@
 //! d phi_n / ds = Omega - kappa V_s          (from phi_n = V . n on the body)
 //! ```
 //!
-//! with `V = U + Omega x r` the velocity of the body point. phi_s and phi_ss come from quadratic
-//! interpolation of the panel values along the arclength within each smooth piece.
+//! with `V = U + Omega x r` the velocity of the body point. phi_s and phi_ss come from finite
+//! differences of the panel values along the arclength within each smooth piece.
 
 use crate::geometry::{Panel, WettedSurface};
 use crate::math::{Real, Vec2, cross, rot90};
@@ -64,58 +64,90 @@ pub fn phi_neumann(w: &WettedSurface, k: &Kinematics) -> Vec<Real> {
         .collect()
 }
 
-/// First and second derivatives along the arclength of panel values `v`, by quadratic
-/// interpolation through three neighbouring panels of the same piece (one-sided at the ends).
+/// Finite-difference weights (Fornberg 1988) at `x0` for the nodes `x`: returns the weights of
+/// the first and second derivatives.
+fn fd_weights(x0: Real, x: &[Real]) -> (Vec<Real>, Vec<Real>) {
+    let n = x.len();
+    // c[j][k]: weight of node j for derivative k (k = 0, 1, 2).
+    let mut c = vec![[0.0; 3]; n];
+    let mut c1 = 1.0;
+    let mut c4 = x[0] - x0;
+    c[0][0] = 1.0;
+    for i in 1..n {
+        let mn = i.min(2);
+        let mut c2 = 1.0;
+        let c5 = c4;
+        c4 = x[i] - x0;
+        for j in 0..i {
+            let c3 = x[i] - x[j];
+            c2 *= c3;
+            if j == i - 1 {
+                for k in (1..=mn).rev() {
+                    c[i][k] = c1 * (k as Real * c[i - 1][k - 1] - c5 * c[i - 1][k]) / c2;
+                }
+                c[i][0] = -c1 * c5 * c[i - 1][0] / c2;
+            }
+            for k in (1..=mn).rev() {
+                c[j][k] = (c4 * c[j][k] - k as Real * c[j][k - 1]) / c3;
+            }
+            c[j][0] *= c4 / c3;
+        }
+        c1 = c2;
+    }
+    (
+        c.iter().map(|w| w[1]).collect(),
+        c.iter().map(|w| w[2]).collect(),
+    )
+}
+
+/// First and second derivatives along the arclength of panel values `v`, by finite differences
+/// over five neighbouring panels of the same smooth piece (fourth order for the first
+/// derivative on a smooth contour; one-sided stencils at the ends of a piece, three panels on
+/// pieces too short for five).
 pub fn tangential_derivatives(w: &WettedSurface, v: &[Real]) -> (Vec<Real>, Vec<Real>) {
     let n = w.len();
     let mut d1 = vec![0.0; n];
     let mut d2 = vec![0.0; n];
     let closed_single = w.closed && w.pieces.len() == 1;
-    let s_of = |i: usize| w.panels[i].s;
+    let per: Real = if closed_single {
+        w.panels.iter().map(|p| p.length).sum()
+    } else {
+        0.0
+    };
     for r in &w.pieces {
         let len = r.end - r.start;
+        let m = if closed_single || len >= 5 {
+            5
+        } else if len >= 3 {
+            3
+        } else {
+            continue;
+        };
+        let half = m / 2;
         for i in r.clone() {
-            // Stencil (a, b, c) around i.
-            let (a, b, c, sa, sb, sc);
-            if closed_single {
-                let per: Real = w.panels.iter().map(|p| p.length).sum();
-                let im = (i + n - 1) % n;
-                let ip = (i + 1) % n;
-                a = im;
-                b = i;
-                c = ip;
-                sb = s_of(i);
-                sa = if im < i { s_of(im) } else { s_of(im) - per };
-                sc = if ip > i { s_of(ip) } else { s_of(ip) + per };
-            } else if len < 3 {
-                d1[i] = 0.0;
-                d2[i] = 0.0;
-                continue;
+            let x0 = w.panels[i].s;
+            let (idx, xs): (Vec<usize>, Vec<Real>) = if closed_single {
+                (0..m)
+                    .map(|k| {
+                        let off = k as isize - half as isize;
+                        let j = (i as isize + off).rem_euclid(n as isize) as usize;
+                        let mut s = w.panels[j].s;
+                        if off < 0 && j > i {
+                            s -= per;
+                        }
+                        if off > 0 && j < i {
+                            s += per;
+                        }
+                        (j, s)
+                    })
+                    .unzip()
             } else {
-                let m = if i == r.start {
-                    i + 1
-                } else if i + 1 == r.end {
-                    i - 1
-                } else {
-                    i
-                };
-                a = m - 1;
-                b = m;
-                c = m + 1;
-                sa = s_of(a);
-                sb = s_of(b);
-                sc = s_of(c);
-            }
-            let x = s_of(i);
-            let (fa, fb, fc) = (v[a], v[b], v[c]);
-            // Lagrange quadratic through (sa, fa), (sb, fb), (sc, fc).
-            let da = (sa - sb) * (sa - sc);
-            let db = (sb - sa) * (sb - sc);
-            let dc = (sc - sa) * (sc - sb);
-            d1[i] = fa * ((x - sb) + (x - sc)) / da
-                + fb * ((x - sa) + (x - sc)) / db
-                + fc * ((x - sa) + (x - sb)) / dc;
-            d2[i] = 2.0 * (fa / da + fb / db + fc / dc);
+                let start = i.saturating_sub(half).max(r.start).min(r.end - m);
+                (start..start + m).map(|j| (j, w.panels[j].s)).unzip()
+            };
+            let (w1, w2) = fd_weights(x0, &xs);
+            d1[i] = idx.iter().zip(&w1).map(|(&j, c)| c * v[j]).sum();
+            d2[i] = idx.iter().zip(&w2).map(|(&j, c)| c * v[j]).sum();
         }
     }
     (d1, d2)
@@ -178,4 +210,22 @@ pub fn acceleration_neumann(w: &WettedSurface, k: &Kinematics) -> Vec<Real> {
         .iter()
         .map(|p| (k.udot + rot90(p.mid - k.origin) * k.omegadot).dot(&p.n))
         .collect()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn fd_weights_are_exact_for_quartics() {
+        let x = [0.0, 0.3, 0.7, 1.2, 1.5];
+        let (w1, w2) = fd_weights(0.5, &x);
+        let f = |x: Real| 1.0 + 2.0 * x - x * x + 0.5 * x.powi(3) - 0.25 * x.powi(4);
+        let d1: Real = x.iter().zip(&w1).map(|(x, w)| w * f(*x)).sum();
+        let d2: Real = x.iter().zip(&w2).map(|(x, w)| w * f(*x)).sum();
+        let e1 = 2.0 - 2.0 * 0.5 + 1.5 * 0.25 - 0.125;
+        let e2 = -2.0 + 3.0 * 0.5 - 3.0 * 0.25;
+        assert!((d1 - e1).abs() < 1e-12, "{d1} {e1}");
+        assert!((d2 - e2).abs() < 1e-11, "{d2} {e2}");
+    }
 }

@@ -212,15 +212,14 @@ pub struct MeshParams {
     /// default 1; range \[0, 10].
     pub beach_strength: f64,
     /// `mesh.desingularisation`: height of each free-surface source above its node over the
-    /// local node spacing; default 2; range \[0.1, 5].
+    /// local node spacing; default 3; range \[0.1, 5].
     pub desingularisation: f64,
     /// `mesh.fs_refinement`: uniform spacing over the spacing next to the body; default 10;
     /// range \[1, 100].
     pub fs_refinement: f64,
     /// `mesh.fs_clearance` \[m]: distance from the waterline at rest to the first free-surface
-    /// node; 0 (the default) takes half the near spacing plus 1.5 times the largest horizontal
-    /// excursion of the waterline under the harmonic motions (5% of the beam more for input
-    /// motions); range 0 or (0, 1e3].
+    /// node (the near nodes then follow the moving waterline); 0 (the default) is half the
+    /// spacing next to the body; range 0 or (0, 1e3].
     pub fs_clearance: f64,
     /// `mesh.wave_frequency` \[rad/s]: frequency whose deep-water wavelength sizes the free
     /// surface; 0 (the default) takes the harmonic forcing frequencies (the highest for the node
@@ -346,7 +345,7 @@ impl Default for Config {
                 beach_wavelengths: 4.0,
                 beach_growth: 1.08,
                 beach_strength: 1.0,
-                desingularisation: 2.0,
+                desingularisation: 3.0,
                 fs_refinement: 10.0,
                 fs_clearance: 0.0,
                 wave_frequency: 0.0,

@@ -8,12 +8,15 @@ pub mod analysis;
 pub mod body;
 pub mod bvp;
 pub mod config;
+pub mod demo;
 pub mod error;
 pub mod forces;
 pub mod geometry;
 pub mod green;
 pub mod math;
 pub mod motion;
+pub mod plot;
+pub mod report;
 pub mod sim;
 
 // The C boundaries (FMI 2.0 / 3.0 and the native accpot_* API) over `sim`.

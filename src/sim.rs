@@ -190,6 +190,10 @@ pub struct Geometry {
     pub bvp: Bvp,
     /// Force integrals.
     pub weights: ForceWeights,
+    /// The free-surface grid, its near nodes following the waterline.
+    pub fs: FreeSurfaceGrid,
+    /// Influences among the free-surface nodes.
+    pub block: Arc<FreeSurfaceBlock>,
 }
 
 /// One evaluation of the hydrodynamics at a given body state and free-surface state.
@@ -228,7 +232,12 @@ pub struct Simulation {
     geometry: Option<Arc<Geometry>>,
     last_eval: Option<Arc<Evaluation>>,
     profile: StageTimes,
+    stable_step: Real,
 }
+
+/// Largest `omega h` for which the Hermite predictor-corrector (two corrections) is stable on
+/// the imaginary axis is 2.07; the check keeps a margin.
+const STABILITY_LIMIT: Real = 1.9;
 
 fn deep_water_wavelength(g: Real, sigma: Real) -> Real {
     2.0 * std::f64::consts::PI * g / (sigma * sigma)
@@ -294,8 +303,25 @@ impl Simulation {
             geometry: None,
             last_eval: None,
             profile: StageTimes::default(),
+            stable_step: Real::INFINITY,
         };
         s.reevaluate()?;
+        if !s.fs.is_empty() {
+            let omega = s.fastest_free_surface_mode()?;
+            s.stable_step = STABILITY_LIMIT / omega;
+            let h = s.config.solver.step;
+            if h > s.stable_step {
+                return Err(Error::parameter(
+                    "solver.step",
+                    h,
+                    &format!(
+                        "the free-surface time stepping is stable only for steps up to {:.4} s on this grid (fastest free-surface mode {omega:.3} rad/s, spacing next to the body {:.4} m): reduce solver.step, or lower mesh.fs_refinement / mesh.fs_nodes_per_wavelength",
+                        s.stable_step,
+                        s.near_spacing(),
+                    ),
+                ));
+            }
+        }
         Ok(s)
     }
 
@@ -338,30 +364,11 @@ impl Simulation {
         let l_long = deep_water_wavelength(g, long);
         let dx = l_short / m.fs_nodes_per_wavelength;
         let near = dx / m.fs_refinement;
+        // The near nodes follow the waterline, so the first node sits half a near spacing out.
         let first = if m.fs_clearance > 0.0 {
             m.fs_clearance
         } else {
-            // Largest horizontal excursion of a waterline point under the harmonic motions.
-            let reach = w
-                .waterline
-                .map(|[l, r]| {
-                    let o = section.origin_at_rest;
-                    (l - o).norm().max((r - o).norm())
-                })
-                .unwrap_or(0.0);
-            let amp = |d: Dof| {
-                let mo = &config.motion[d.index()];
-                match mo.mode {
-                    MotionMode::Harmonic => mo.amplitude,
-                    _ => 0.0,
-                }
-            };
-            let inputs = config.motion.iter().any(|mo| mo.mode == MotionMode::Input);
-            let beam = w.waterline.map(|[l, r]| (r - l).norm()).unwrap_or(0.0);
-            let excursion = amp(Dof::Sway)
-                + reach * amp(Dof::Roll).min(1.0)
-                + if inputs { 0.05 * beam } else { 0.0 };
-            0.5 * near + 1.5 * excursion
+            0.5 * near
         };
         let spec = GridSpec {
             dx,
@@ -372,6 +379,7 @@ impl Simulation {
             growth: m.beach_growth,
             nu_max: m.beach_strength * long,
             desing: m.desingularisation,
+            follow: 12.0 * dx,
         };
         let (yl, yr) = match w.waterline {
             Some([l, r]) => (l.x, r.x),
@@ -436,6 +444,78 @@ impl Simulation {
     /// The last hydrodynamic evaluation (at the current time).
     pub fn evaluation(&self) -> Option<&Evaluation> {
         self.last_eval.as_deref()
+    }
+
+    /// Submerged area and waterline beam of the section at rest (the width of the section when
+    /// it does not pierce the free surface), as the non-dimensional coefficients use them.
+    pub fn section_measures(&self) -> (Real, Real) {
+        let rest = Pose {
+            origin: self.section.origin_at_rest,
+            angle: 0.0,
+        };
+        let fsurf = self.config.fluid.free_surface;
+        let total = self.config.mesh.body_panels;
+        let w = WettedSurface::build(&self.section, &rest, fsurf, &self.plan, total)
+            .expect("the rest geometry was built before");
+        let area = if fsurf {
+            ForceWeights::new(&w, rest.origin).submerged_area()
+        } else {
+            self.section.area()
+        };
+        let beam = match w.waterline {
+            Some([l, r]) => (r - l).norm(),
+            None => {
+                let ys = w.panels.iter().flat_map(|p| [p.a.x, p.b.x]);
+                let (lo, hi) = ys.fold((Real::INFINITY, Real::NEG_INFINITY), |(lo, hi), y| {
+                    (lo.min(y), hi.max(y))
+                });
+                hi - lo
+            }
+        };
+        (area, beam)
+    }
+
+    /// Free-surface node spacing next to the body \[m].
+    pub fn near_spacing(&self) -> Real {
+        let k = self.fs.split.min(self.fs.len().saturating_sub(2));
+        self.fs.y[k + 1] - self.fs.y[k]
+    }
+
+    /// The largest internal step for which the free-surface time stepping is stable on this
+    /// grid \[s] (infinite without a free surface).
+    pub fn stable_step(&self) -> Real {
+        self.stable_step
+    }
+
+    /// Angular frequency of the fastest free-surface mode, `sqrt(g lambda_max)` with
+    /// `lambda_max` the largest eigenvalue of the discrete Dirichlet-to-Neumann map (power
+    /// iteration on the factorised problem at the current time).
+    pub fn fastest_free_surface_mode(&self) -> Result<Real> {
+        let geo = self
+            .geometry
+            .as_ref()
+            .ok_or_else(|| Error::numerical("no geometry at the current time"))?;
+        let nf = geo.fs.len();
+        let zero = vec![0.0; geo.wetted.len()];
+        let mut v: Vec<Real> = (0..nf)
+            .map(|k| if k % 2 == 0 { 1.0 } else { -0.5 })
+            .collect();
+        let mut lambda = 0.0;
+        for _ in 0..60 {
+            let norm = v.iter().map(|x| x * x).sum::<Real>().sqrt();
+            v.iter_mut().for_each(|x| *x /= norm);
+            let sol = geo.bvp.solve(&[&zero], &[Some(&v)])?.pop().expect("one");
+            let w = geo.bvp.dz_free_surface(&sol, &geo.block);
+            let l = w.iter().map(|x| x * x).sum::<Real>().sqrt();
+            let converged = (l - lambda).abs() < 1e-6 * l;
+            lambda = l;
+            v = w;
+            if converged {
+                break;
+            }
+        }
+        // Power iteration approaches from below; allow for what it has not reached.
+        Ok((self.config.fluid.gravity * lambda * 1.02).sqrt())
     }
 
     /// Wall time spent per stage so far.
@@ -564,27 +644,24 @@ impl Simulation {
             &self.plan,
             self.config.mesh.body_panels,
         )?;
+        let fs = match (fsurf, wetted.waterline) {
+            (true, Some([l, r])) if self.fs.gap => self.fs.follow(l.x, r.x),
+            _ => self.fs.clone(),
+        };
         if fsurf {
             match wetted.waterline {
                 Some([l, r]) => {
-                    let s = self.fs.split;
-                    if !self.fs.gap || l.x <= self.fs.y[s - 1] || r.x >= self.fs.y[s] {
+                    let s = fs.split;
+                    let ordered = fs.y.windows(2).all(|w| w[1] > w[0]);
+                    if !fs.gap || !ordered || l.x <= fs.y[s - 1] || r.x >= fs.y[s] {
                         return Err(Error::numerical(format!(
-                            "at t = {:.6} s the body's waterline (y = {:.4} .. {:.4}) reached the free-surface nodes (y = {:.4} .. {:.4}): the motion is too large for the fixed free-surface grid",
-                            self.time,
-                            l.x,
-                            r.x,
-                            self.fs
-                                .y
-                                .get(s.wrapping_sub(1))
-                                .copied()
-                                .unwrap_or(f64::NAN),
-                            self.fs.y.get(s).copied().unwrap_or(f64::NAN)
+                            "at t = {:.6} s the body's waterline (y = {:.4} .. {:.4}) ran over the free-surface grid: the horizontal motion is too large for the grid",
+                            self.time, l.x, r.x
                         )));
                     }
                 }
                 None => {
-                    if self.fs.gap {
+                    if fs.gap {
                         return Err(Error::numerical(format!(
                             "at t = {:.6} s the section is completely submerged although it pierced the free surface at rest: the motion is too large",
                             self.time
@@ -593,8 +670,13 @@ impl Simulation {
                 }
             }
         }
+        let block = if fs.moved_from(&self.fs) {
+            Arc::new(FreeSurfaceBlock::new(&fs))
+        } else {
+            self.block.clone()
+        };
         let weights = ForceWeights::new(&wetted, kin.origin);
-        let bvp = Bvp::new(&wetted, &self.fs, &self.block)?;
+        let bvp = Bvp::new(&wetted, &fs, &block)?;
         let dt = t0.elapsed();
         self.profile.assembly += dt;
         Ok(Geometry {
@@ -602,6 +684,8 @@ impl Simulation {
             wetted,
             bvp,
             weights,
+            fs,
+            block,
         })
     }
 
@@ -622,7 +706,7 @@ impl Simulation {
             .solve(&[&b], &[Some(phi_fs)])?
             .pop()
             .expect("one solution");
-        let phi_z = geo.bvp.dz_free_surface(&sol, &self.block);
+        let phi_z = geo.bvp.dz_free_surface(&sol, &geo.block);
         let t1 = Instant::now();
         let flow = BodyFlow::new(w, sol.body.clone(), b);
         let bm = memory_neumann_bandyk(w, kin, &flow);
@@ -632,7 +716,7 @@ impl Simulation {
         let dir_t: Vec<Real> = zeta
             .iter()
             .zip(phi_fs)
-            .zip(&self.fs.nu)
+            .zip(&geo.fs.nu)
             .map(|((z, p), nu)| -g * z - nu * p)
             .collect();
         let t2 = Instant::now();
@@ -657,7 +741,7 @@ impl Simulation {
             constant: 0.0,
         };
         let _ = &ba;
-        let phi_tz = geo.bvp.dz_free_surface(&full, &self.block);
+        let phi_tz = geo.bvp.dz_free_surface(&full, &geo.block);
         let t3 = Instant::now();
         self.profile.solves += (t1 - t0) + (t3 - t2);
         self.profile.derivatives += t2 - t1;
@@ -681,6 +765,7 @@ impl Simulation {
     /// y' and y'' of the free-surface state from an evaluation.
     fn rates(
         &self,
+        fs: &FreeSurfaceGrid,
         ev: &Evaluation,
         zeta: &[Real],
         phi: &[Real],
@@ -692,7 +777,7 @@ impl Simulation {
         let mut z2 = vec![0.0; nf];
         let mut p2 = vec![0.0; nf];
         for k in 0..nf {
-            let nu = self.fs.nu[k];
+            let nu = fs.nu[k];
             z1[k] = ev.phi_z[k] - nu * zeta[k];
             p1[k] = -g * zeta[k] - nu * phi[k];
             z2[k] = ev.phi_tz[k] - nu * z1[k];
@@ -701,7 +786,7 @@ impl Simulation {
         ([z1, p1], [z2, p2])
     }
 
-    fn outputs_from(&mut self, geo: &Geometry, ev: &Evaluation) -> Result<Outputs> {
+    fn outputs_from(&mut self, geo: &Geometry, ev: &Evaluation, zeta: &[Real]) -> Result<Outputs> {
         let t0 = Instant::now();
         let rho = self.config.fluid.density;
         let g = self.config.fluid.gravity;
@@ -709,11 +794,11 @@ impl Simulation {
         let v2: Vec<Real> = (0..w.len())
             .map(|i| 0.5 * ev.flow.gradient(w, i).norm_squared())
             .collect();
-        let f_t = geo.weights.integrate(rho, &ev.phi_t);
-        let f_tm = geo.weights.integrate(rho, &ev.phi_t_memory);
-        let f_v = geo.weights.integrate(rho, &v2);
+        let f_t = geo.weights.integrate(rho, w, &ev.phi_t);
+        let f_tm = geo.weights.integrate(rho, w, &ev.phi_t_memory);
+        let f_v = geo.weights.integrate(rho, w, &v2);
         let f_h = geo.weights.hydrostatic(rho, g);
-        let mstar = impulsive_added_mass(&geo.weights, rho, &ev.psi);
+        let mstar = impulsive_added_mass(&geo.weights, w, rho, &ev.psi);
         let mut o = Outputs::zero(self.time);
         let kin = &geo.kin;
         for i in 0..3 {
@@ -728,9 +813,9 @@ impl Simulation {
         o.position = [kin.origin.x - o0.x, kin.origin.y - o0.y, kin.angle];
         o.velocity = kin.velocity3();
         o.acceleration = kin.acceleration3();
-        if !self.fs.is_empty() {
+        if !geo.fs.is_empty() {
             for (k, &y) in self.config.probes.iter().enumerate() {
-                o.probe_elevation[k] = self.fs.interpolate(&self.zeta, y).unwrap_or(0.0);
+                o.probe_elevation[k] = geo.fs.interpolate(zeta, y).unwrap_or(0.0);
             }
         }
         let all = o.to_vec();
@@ -748,13 +833,18 @@ impl Simulation {
     fn reevaluate(&mut self) -> Result<()> {
         let kin = self.kinematics(self.time);
         let geo = self.build_geometry(kin)?;
-        let (zeta, phi) = (self.zeta.clone(), self.phi.clone());
+        let zeta = self.fs.remap(&geo.fs, &self.zeta);
+        let phi = self.fs.remap(&geo.fs, &self.phi);
         let ev = self.evaluate(&geo, &zeta, &phi)?;
-        let (d1, d2) = self.rates(&ev, &zeta, &phi);
-        let o = self.outputs_from(&geo, &ev)?;
+        let (d1, d2) = self.rates(&geo.fs, &ev, &zeta, &phi);
+        let o = self.outputs_from(&geo, &ev, &zeta)?;
+        self.zeta = zeta;
+        self.phi = phi;
         self.d1 = d1;
         self.d2 = d2;
         self.outputs = o;
+        self.fs = geo.fs.clone();
+        self.block = geo.block.clone();
         self.geometry = Some(Arc::new(geo));
         self.last_eval = Some(Arc::new(ev));
         Ok(())
@@ -772,12 +862,17 @@ impl Simulation {
                 return Err(e);
             }
         };
-        let nf = self.zeta.len();
-        let mut y = [self.zeta.clone(), self.phi.clone()];
+        // The grid follows the waterline: carry the state over to the new node positions.
+        let remap = |v: &[Real]| self.fs.remap(&geo.fs, v);
+        let y0 = [remap(&self.zeta), remap(&self.phi)];
+        let y0d1 = [remap(&self.d1[0]), remap(&self.d1[1])];
+        let y0d2 = [remap(&self.d2[0]), remap(&self.d2[1])];
+        let nf = y0[0].len();
+        let mut y = y0.clone();
         let tf = Instant::now();
         for c in 0..2 {
             for k in 0..nf {
-                y[c][k] += h * self.d1[c][k] + 0.5 * h * h * self.d2[c][k];
+                y[c][k] += h * y0d1[c][k] + 0.5 * h * h * y0d2[c][k];
             }
         }
         self.profile.free_surface += tf.elapsed();
@@ -790,18 +885,18 @@ impl Simulation {
                     return Err(e);
                 }
             };
-            let (e1, e2) = self.rates(&ev, &y[0], &y[1]);
+            let (e1, e2) = self.rates(&geo.fs, &ev, &y[0], &y[1]);
             last = Some((ev, e1, e2));
             if nf == 0 {
                 break;
             }
             let (_, e1, e2) = last.as_ref().unwrap();
             let tf = Instant::now();
-            let mut yc = [self.zeta.clone(), self.phi.clone()];
+            let mut yc = y0.clone();
             for c in 0..2 {
                 for k in 0..nf {
-                    yc[c][k] += 0.5 * h * (self.d1[c][k] + e1[c][k])
-                        + h * h / 12.0 * (self.d2[c][k] - e2[c][k]);
+                    yc[c][k] +=
+                        0.5 * h * (y0d1[c][k] + e1[c][k]) + h * h / 12.0 * (y0d2[c][k] - e2[c][k]);
                 }
             }
             self.profile.free_surface += tf.elapsed();
@@ -818,7 +913,7 @@ impl Simulation {
                     return Err(e);
                 }
             };
-            let (d1, d2) = self.rates(&ev, &y[0], &y[1]);
+            let (d1, d2) = self.rates(&geo.fs, &ev, &y[0], &y[1]);
             (ev, d1, d2)
         };
         let bound = 1e6;
@@ -832,21 +927,18 @@ impl Simulation {
                 self.config.solver.step
             )));
         }
-        let saved = (
-            std::mem::take(&mut self.zeta),
-            std::mem::take(&mut self.phi),
-        );
-        self.zeta = y[0].clone();
-        self.phi = y[1].clone();
-        let o = match self.outputs_from(&geo, &ev) {
+        let o = match self.outputs_from(&geo, &ev, &y[0]) {
             Ok(o) => o,
             Err(e) => {
-                self.zeta = saved.0;
-                self.phi = saved.1;
                 self.time = t_prev;
                 return Err(e);
             }
         };
+        let [z1, p1] = y;
+        self.zeta = z1;
+        self.phi = p1;
+        self.fs = geo.fs.clone();
+        self.block = geo.block.clone();
         self.d1 = d1;
         self.d2 = d2;
         self.outputs = o;

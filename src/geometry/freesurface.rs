@@ -30,6 +30,8 @@ pub struct GridSpec {
     pub near: Real,
     /// Distance of the first node from the waterline at rest \[m].
     pub first: Real,
+    /// Length over which the nodes follow the moving waterline \[m].
+    pub follow: Real,
 }
 
 /// Growth ratio of the spacing from the body's fine spacing to the uniform one.
@@ -48,6 +50,13 @@ pub struct FreeSurfaceGrid {
     pub split: usize,
     /// True when the body pierces the free surface (a gap between the two sides).
     pub gap: bool,
+    /// Node positions with the body at rest.
+    pub rest: Vec<Real>,
+    /// How much of the waterline's displacement each node follows (1 next to the body, 0 far
+    /// away, a cosine in between).
+    pub weight: Vec<Real>,
+    /// Waterline positions (left, right) at rest.
+    pub rest_waterline: (Real, Real),
 }
 
 impl FreeSurfaceGrid {
@@ -87,6 +96,20 @@ impl FreeSurfaceGrid {
             }
         };
         let n = d.len();
+        let w_of = |dist: Real| {
+            if !(y_right > y_left) || dist >= spec.follow {
+                0.0
+            } else {
+                0.5 * (1.0 + (std::f64::consts::PI * dist / spec.follow).cos())
+            }
+        };
+        let mut weight = Vec::with_capacity(2 * n);
+        for k in (0..n).rev() {
+            weight.push(w_of(d[k]));
+        }
+        for k in 0..n {
+            weight.push(w_of(d[k]));
+        }
         let mut y = Vec::with_capacity(2 * n);
         let mut height = Vec::with_capacity(2 * n);
         let mut nu = Vec::with_capacity(2 * n);
@@ -101,12 +124,66 @@ impl FreeSurfaceGrid {
             nu.push(nu_of(d[k]));
         }
         Self {
+            rest: y.clone(),
             y,
             height,
             nu,
             split: n,
             gap: y_right > y_left,
+            weight,
+            rest_waterline: (y_left, y_right),
         }
+    }
+
+    /// The grid with its near nodes moved to follow waterline points at `y_left`, `y_right`.
+    pub fn follow(&self, y_left: Real, y_right: Real) -> Self {
+        let dl = y_left - self.rest_waterline.0;
+        let dr = y_right - self.rest_waterline.1;
+        let mut g = self.clone();
+        for k in 0..self.y.len() {
+            let shift = if k < self.split { dl } else { dr };
+            g.y[k] = self.rest[k] + self.weight[k] * shift;
+        }
+        g
+    }
+
+    /// True when the node positions differ from `other`'s.
+    pub fn moved_from(&self, other: &Self) -> bool {
+        self.y != other.y
+    }
+
+    /// Values `v` given at this grid's nodes, interpolated to the nodes of `to` (same layout):
+    /// cubic Lagrange interpolation through the four nearest nodes on the same side of the body
+    /// (one-sided next to the body and at the ends); nodes that did not move are copied.
+    pub fn remap(&self, to: &Self, v: &[Real]) -> Vec<Real> {
+        let n = self.y.len();
+        let mut out = v.to_vec();
+        let sides = [(0, self.split), (self.split, n)];
+        for (k, o) in out.iter_mut().enumerate() {
+            let yq = to.y[k];
+            if yq == self.y[k] {
+                continue;
+            }
+            let (lo, hi) = if k < self.split { sides[0] } else { sides[1] };
+            if hi - lo < 4 {
+                continue;
+            }
+            let side = &self.y[lo..hi];
+            let j = side.partition_point(|&y| y <= yq);
+            let start = j.saturating_sub(2).min(side.len() - 4);
+            let mut acc = 0.0;
+            for a in 0..4 {
+                let mut l = 1.0;
+                for b in 0..4 {
+                    if a != b {
+                        l *= (yq - side[start + b]) / (side[start + a] - side[start + b]);
+                    }
+                }
+                acc += l * v[lo + start + a];
+            }
+            *o = acc;
+        }
+        out
     }
 
     /// An empty grid (unbounded fluid).
@@ -117,6 +194,9 @@ impl FreeSurfaceGrid {
             nu: Vec::new(),
             split: 0,
             gap: false,
+            rest: Vec::new(),
+            weight: Vec::new(),
+            rest_waterline: (0.0, 0.0),
         }
     }
 
@@ -163,6 +243,7 @@ mod tests {
             desing: 1.0,
             near: 1.0,
             first: 0.5,
+            follow: 5.0,
         };
         let g = FreeSurfaceGrid::new(-5.0, 5.0, &spec);
         let n = g.len();
@@ -175,5 +256,15 @@ mod tests {
         assert!(g.nu[n - 1] > 0.9);
         assert!(g.interpolate(&vec![1.0; n], 0.0).is_none());
         assert_eq!(g.interpolate(&vec![1.0; n], 7.0), Some(1.0));
+        // Following the waterline and remapping a cubic reproduces it exactly.
+        let f = g.follow(-5.3, 5.2);
+        assert!((f.y[g.split] - 5.7).abs() < 1e-12);
+        assert_eq!(f.y[n - 1], g.y[n - 1]);
+        let cubic = |y: Real| 0.1 * y * y * y - y + 2.0;
+        let v: Vec<Real> = g.y.iter().map(|&y| cubic(y)).collect();
+        let r = g.remap(&f, &v);
+        for k in 0..n {
+            assert!((r[k] - cubic(f.y[k])).abs() < 1e-9, "{k}");
+        }
     }
 }

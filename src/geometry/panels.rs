@@ -122,8 +122,10 @@ pub struct PanelPlan {
     pub counts: Vec<usize>,
 }
 
-/// Clustering of panels towards corners: weight of the cosine part of the spacing.
+/// Clustering of panels towards corners (1 = zero spacing at the corner, 0 = uniform).
 const CORNER_CLUSTER: Real = 0.6;
+/// Clustering of panels towards the waterline.
+const WATERLINE_CLUSTER: Real = 0.9;
 
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 enum End {
@@ -132,26 +134,16 @@ enum End {
     Smooth,
 }
 
+/// Node distribution on a piece: `u` in \[0, 1] to the fraction of the piece's length, with the
+/// spacing at each end reduced by the end's clustering weight (cubic, mirror-symmetric).
 fn stretch(u: Real, start: End, end: End) -> Real {
-    let bs = if start == End::Corner {
-        CORNER_CLUSTER
-    } else {
-        0.0
+    let w = |e: End| match e {
+        End::Corner => CORNER_CLUSTER,
+        End::Waterline => WATERLINE_CLUSTER,
+        End::Smooth => 0.0,
     };
-    let be = if end == End::Corner {
-        CORNER_CLUSTER
-    } else {
-        0.0
-    };
-    if bs > 0.0 && be > 0.0 {
-        (1.0 - bs) * u + bs * 0.5 * (1.0 - (PI * u).cos())
-    } else if bs > 0.0 {
-        (1.0 - bs) * u + bs * (1.0 - (0.5 * PI * u).cos())
-    } else if be > 0.0 {
-        (1.0 - be) * u + be * (0.5 * PI * u).sin()
-    } else {
-        u
-    }
+    let (bs, be) = (w(start), w(end));
+    u - bs * u * (1.0 - u) * (1.0 - u) + be * u * u * (1.0 - u)
 }
 
 /// Crossings of the contour with z = 0 (arclengths), and whether the contour is wet at s = 0.

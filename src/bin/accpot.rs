@@ -1,0 +1,341 @@
+//! The `accpot` command line: forced-motion coefficients, time series, the paper demo case and
+//! benchmarks, without writing code. `accpot help` lists the options.
+
+use accpot::analysis::{Coefficients, forced_coefficients};
+use accpot::config::{Config, Dof, Formulation, MotionMode, SectionShape};
+use accpot::report::{csv, json_array, json_number, json_string};
+use accpot::{Error, ErrorKind, Result, Simulation};
+use std::path::PathBuf;
+use std::process::ExitCode;
+
+const HELP: &str = "\
+accpot: body-exact time-domain radiation of a 2D section with the acceleration potential
+
+USAGE:
+  accpot demo [--out DIR]
+      The paper's forced heave of the half-submerged circle (R = 10 m, 0.1 m at 1.6 rad/s):
+      prints the coefficients against the frequency-domain reference, writes DIR/demo.csv,
+      DIR/demo.json and the plot DIR/demo.png (DIR defaults to out/).
+  accpot coefficients SECTION MOTION [MESH] [--json]
+      Added mass and damping of the forced column from a forced-motion run.
+  accpot simulate SECTION MOTION [MESH] [--duration S] [--step DT] [--output FILE.csv]
+      Time series (motions, every force part, M*, wave probes) as CSV (stdout by default).
+
+SECTION:  --section circle|box|offsets  [--radius R] [--beam B] [--draft T]
+          [--offsets FILE] [--submergence D] [--no-free-surface] [--rho RHO] [--gravity G]
+MOTION:   --dof sway|heave|roll --amplitude A (m, or rad for roll) --sigma S (rad/s)
+          [--phase P] [--motion DOF=AMPLITUDE@SIGMA] (another harmonic motion, repeatable)
+          [--steps-per-period NT] (default 50) [--periods P] (default 7; the last 3 are analysed)
+          [--ramp-time S] (default two periods of the slowest motion)
+MESH:     [--body-panels N] [--fs-nodes-per-wavelength N] [--fs-wavelengths L]
+          [--beach-wavelengths L] [--desingularisation F] [--fs-refinement F]
+          [--formulation bandyk|wu|kang|tanizawa|cointe|backward-difference]
+
+Units are SI; forces are per unit length; conventions in docs/conventions.md.
+";
+
+struct Options {
+    config: Config,
+    dof: Option<Dof>,
+    steps_per_period: usize,
+    periods: usize,
+    json: bool,
+    duration: Option<f64>,
+    step: Option<f64>,
+    output: Option<PathBuf>,
+    out_dir: PathBuf,
+}
+
+fn bad(msg: impl Into<String>) -> Error {
+    Error::new(ErrorKind::InvalidParameter, msg)
+}
+
+fn number(flag: &str, v: Option<&String>) -> Result<f64> {
+    let v = v.ok_or_else(|| bad(format!("option {flag} needs a value")))?;
+    let x: f64 = v
+        .parse()
+        .map_err(|_| bad(format!("option {flag}: `{v}` is not a number")))?;
+    if !x.is_finite() {
+        return Err(bad(format!("option {flag}: `{v}` is not a finite number")));
+    }
+    Ok(x)
+}
+
+fn count(flag: &str, v: Option<&String>) -> Result<usize> {
+    let x = number(flag, v)?;
+    if x < 0.0 || x.fract() != 0.0 || x > 1e9 {
+        return Err(bad(format!("option {flag}: `{x}` is not a whole number")));
+    }
+    Ok(x as usize)
+}
+
+fn parse(args: &[String]) -> Result<Options> {
+    let mut o = Options {
+        config: Config::default(),
+        dof: None,
+        steps_per_period: 50,
+        periods: 7,
+        json: false,
+        duration: None,
+        step: None,
+        output: None,
+        out_dir: PathBuf::from("out"),
+    };
+    // Start from no motion; --dof and --motion add harmonic motions.
+    for m in o.config.motion.iter_mut() {
+        m.mode = MotionMode::Fixed;
+        m.amplitude = 0.0;
+    }
+    let mut amplitude = None;
+    let mut sigma = None;
+    let mut phase = 0.0;
+    let mut extra: Vec<(Dof, f64, f64)> = Vec::new();
+    let mut it = args.iter();
+    while let Some(a) = it.next() {
+        let c = &mut o.config;
+        match a.as_str() {
+            "--section" => {
+                let v = it
+                    .next()
+                    .ok_or_else(|| bad("option --section needs a value"))?;
+                c.section.shape = SectionShape::parse(v).ok_or_else(|| {
+                    bad(format!(
+                        "option --section: `{v}` is not one of circle, box, offsets"
+                    ))
+                })?;
+            }
+            "--radius" => c.section.radius = number(a, it.next())?,
+            "--beam" => c.section.beam = number(a, it.next())?,
+            "--draft" => c.section.draft = number(a, it.next())?,
+            "--submergence" => c.section.submergence = number(a, it.next())?,
+            "--offsets" => {
+                let v = it
+                    .next()
+                    .ok_or_else(|| bad("option --offsets needs a file"))?;
+                c.section.offsets_file = Some(PathBuf::from(v));
+                c.section.shape = SectionShape::Offsets;
+            }
+            "--no-free-surface" => c.fluid.free_surface = false,
+            "--rho" => c.fluid.density = number(a, it.next())?,
+            "--gravity" => c.fluid.gravity = number(a, it.next())?,
+            "--dof" => {
+                let v = it.next().ok_or_else(|| bad("option --dof needs a value"))?;
+                o.dof = Some(Dof::parse(v).ok_or_else(|| {
+                    bad(format!(
+                        "option --dof: `{v}` is not one of sway, heave, roll"
+                    ))
+                })?);
+            }
+            "--amplitude" => amplitude = Some(number(a, it.next())?),
+            "--sigma" => sigma = Some(number(a, it.next())?),
+            "--phase" => phase = number(a, it.next())?,
+            "--motion" => {
+                let v = it
+                    .next()
+                    .ok_or_else(|| bad("option --motion needs DOF=AMPLITUDE@SIGMA"))?;
+                let parsed = (|| {
+                    let (d, rest) = v.split_once('=')?;
+                    let (amp, sig) = rest.split_once('@')?;
+                    Some((
+                        Dof::parse(d)?,
+                        amp.parse::<f64>().ok()?,
+                        sig.parse::<f64>().ok()?,
+                    ))
+                })();
+                extra.push(parsed.ok_or_else(|| {
+                    bad(format!(
+                        "option --motion: `{v}` is not DOF=AMPLITUDE@SIGMA, e.g. roll=0.785@0.96"
+                    ))
+                })?);
+            }
+            "--steps-per-period" => o.steps_per_period = count(a, it.next())?,
+            "--periods" => o.periods = count(a, it.next())?,
+            "--ramp-time" => c.ramp_time = number(a, it.next())?,
+            "--body-panels" => c.mesh.body_panels = count(a, it.next())?,
+            "--fs-nodes-per-wavelength" => c.mesh.fs_nodes_per_wavelength = number(a, it.next())?,
+            "--fs-wavelengths" => c.mesh.fs_wavelengths = number(a, it.next())?,
+            "--beach-wavelengths" => c.mesh.beach_wavelengths = number(a, it.next())?,
+            "--desingularisation" => c.mesh.desingularisation = number(a, it.next())?,
+            "--fs-refinement" => c.mesh.fs_refinement = number(a, it.next())?,
+            "--formulation" => {
+                let v = it
+                    .next()
+                    .ok_or_else(|| bad("option --formulation needs a value"))?;
+                c.solver.formulation = Formulation::parse(v).ok_or_else(|| {
+                    bad(format!("option --formulation: `{v}` is not one of bandyk, wu, kang, tanizawa, cointe, backward-difference"))
+                })?;
+            }
+            "--json" => o.json = true,
+            "--duration" => o.duration = Some(number(a, it.next())?),
+            "--step" => o.step = Some(number(a, it.next())?),
+            "--output" => {
+                o.output = Some(PathBuf::from(
+                    it.next()
+                        .ok_or_else(|| bad("option --output needs a file"))?,
+                ))
+            }
+            "--out" => {
+                o.out_dir = PathBuf::from(
+                    it.next()
+                        .ok_or_else(|| bad("option --out needs a folder"))?,
+                )
+            }
+            other => return Err(bad(format!("unknown option `{other}` (see `accpot help`)"))),
+        }
+    }
+    if let Some(d) = o.dof {
+        let m = &mut o.config.motion[d.index()];
+        m.mode = MotionMode::Harmonic;
+        m.amplitude = amplitude.ok_or_else(|| bad("--dof needs --amplitude"))?;
+        m.frequency = sigma.ok_or_else(|| bad("--dof needs --sigma"))?;
+        m.phase = phase;
+    }
+    for (d, amp, sig) in extra {
+        if Some(d) == o.dof {
+            return Err(bad(format!(
+                "--motion {} repeats the forced --dof",
+                d.name()
+            )));
+        }
+        let m = &mut o.config.motion[d.index()];
+        m.mode = MotionMode::Harmonic;
+        m.amplitude = amp;
+        m.frequency = sig;
+    }
+    Ok(o)
+}
+
+fn coefficients_json(c: &Coefficients, o: &Options, wall: f64) -> String {
+    let cfg = &o.config;
+    format!(
+        "{{\"forced_dof\": {}, \"sigma\": {}, \"amplitude\": {}, \"added_mass\": {}, \"damping\": {}, \"added_mass_nd\": {}, \"damping_nd\": {}, \"area\": {}, \"beam\": {}, \"rho\": {}, \"gravity\": {}, \"section\": {}, \"free_surface\": {}, \"formulation\": {}, \"steps_per_period\": {}, \"periods\": {}, \"body_panels\": {}, \"wall_time_s\": {}}}",
+        json_string(c.forced.name()),
+        json_number(c.sigma),
+        json_number(c.amplitude),
+        json_array(&c.added_mass),
+        json_array(&c.damping),
+        json_array(&c.added_mass_nd),
+        json_array(&c.damping_nd),
+        json_number(c.area),
+        json_number(c.beam),
+        json_number(cfg.fluid.density),
+        json_number(cfg.fluid.gravity),
+        json_string(cfg.section.shape.name()),
+        cfg.fluid.free_surface,
+        json_string(cfg.solver.formulation.name()),
+        o.steps_per_period,
+        o.periods,
+        cfg.mesh.body_panels,
+        json_number(wall),
+    )
+}
+
+fn coefficients(o: &Options) -> Result<String> {
+    let dof = o
+        .dof
+        .ok_or_else(|| bad("coefficients needs --dof, --amplitude and --sigma"))?;
+    let t = std::time::Instant::now();
+    let c = forced_coefficients(&o.config, dof, o.periods, o.steps_per_period)?;
+    let wall = t.elapsed().as_secs_f64();
+    if o.json {
+        return Ok(coefficients_json(&c, o, wall) + "\n");
+    }
+    let mut s = format!(
+        "forced {} at sigma = {} rad/s, amplitude {}; A = {:.4} m2, B = {:.4} m; {:.2} s\n",
+        dof.name(),
+        c.sigma,
+        c.amplitude,
+        c.area,
+        c.beam,
+        wall
+    );
+    s += "response   a_ij            b_ij            a'_ij       b'_ij\n";
+    for d in Dof::ALL {
+        let i = d.index();
+        s += &format!(
+            "{:<8} {:>15.6e} {:>15.6e} {:>11.6} {:>11.6}\n",
+            d.name(),
+            c.added_mass[i],
+            c.damping[i],
+            c.added_mass_nd[i],
+            c.damping_nd[i]
+        );
+    }
+    Ok(s)
+}
+
+fn simulate(o: &Options) -> Result<String> {
+    let mut cfg = o.config.clone();
+    let sigma = Dof::ALL
+        .iter()
+        .map(|d| cfg.motion[d.index()])
+        .filter(|m| m.mode == MotionMode::Harmonic)
+        .map(|m| m.frequency)
+        .fold(0.0, f64::max);
+    let period = if sigma > 0.0 {
+        2.0 * std::f64::consts::PI / sigma
+    } else {
+        10.0
+    };
+    let dt = o.step.unwrap_or(period / o.steps_per_period as f64);
+    cfg.solver.step = dt;
+    let duration = o.duration.unwrap_or(o.periods as f64 * period);
+    if !(duration > 0.0) {
+        return Err(bad("--duration must be positive"));
+    }
+    let mut sim = Simulation::new(cfg)?;
+    let n = (duration / dt).round().max(1.0) as usize;
+    let mut series = vec![sim.outputs().clone()];
+    for k in 1..=n {
+        sim.step_to(duration * k as f64 / n as f64)?;
+        series.push(sim.outputs().clone());
+    }
+    Ok(csv(&series))
+}
+
+fn demo(o: &Options) -> Result<String> {
+    accpot::demo::run(&o.out_dir)
+}
+
+fn run(args: &[String]) -> Result<String> {
+    let cmd = args.first().map(String::as_str).unwrap_or("help");
+    match cmd {
+        "help" | "--help" | "-h" => Ok(HELP.to_string()),
+        "coefficients" | "simulate" | "demo" => {
+            let o = parse(&args[1..])?;
+            match cmd {
+                "coefficients" => coefficients(&o),
+                "demo" => demo(&o),
+                _ => {
+                    let text = simulate(&o)?;
+                    if let Some(p) = &o.output {
+                        std::fs::write(p, &text).map_err(|e| {
+                            Error::new(
+                                ErrorKind::InvalidInput,
+                                format!("cannot write {}: {e}", p.display()),
+                            )
+                        })?;
+                        Ok(format!("wrote {}\n", p.display()))
+                    } else {
+                        Ok(text)
+                    }
+                }
+            }
+        }
+        other => Err(bad(format!("unknown command `{other}`; try `accpot help`"))),
+    }
+}
+
+fn main() -> ExitCode {
+    let args: Vec<String> = std::env::args().skip(1).collect();
+    match run(&args) {
+        Ok(s) => {
+            print!("{s}");
+            ExitCode::SUCCESS
+        }
+        Err(e) => {
+            eprintln!("accpot: error: {e}");
+            ExitCode::from(2)
+        }
+    }
+}
