@@ -712,3 +712,16 @@ fn debug_logging_categories_are_checked() {
         assert!(f.last_error().contains("logNothing"));
     }
 }
+
+#[test]
+fn variable_communication_steps_equal_the_library_stepped_to_the_same_times() {
+    let f = Fmu::init(&[], &[]);
+    let mut sim = Simulation::new(Config::default()).unwrap();
+    let mut t = 0.0;
+    for h in [0.03, 0.07, 0.11, 0.02, 0.05] {
+        assert_eq!(unsafe { fmi2DoStep(f.c, t, h, fmi2True) }, fmi2OK);
+        t += h;
+        sim.step_to(t).unwrap();
+        assert_eq!(bits(&f.outputs()), bits(&library_outputs(&sim)), "t = {t}");
+    }
+}

@@ -97,3 +97,12 @@ def test_model_structure_declares_the_acceleration_feedthrough():
         assert deps["wave.1.elevation"] == set()
         outputs = [name(v) for v in variables if v.get("causality") == "output"]
         assert sorted(deps) == sorted(outputs)
+
+
+def test_binaries_need_only_the_platform_c_runtime(unzipped):
+    allowed = ("linux-vdso", "libc.so", "libm.so", "libgcc_s.so", "ld-linux", "libdl.so", "libpthread.so", "librt.so")
+    for version, platform in ((2, "linux64"), (3, "x86_64-linux")):
+        out = subprocess.run(["ldd", os.path.join(unzipped[version], "binaries", platform, "accpot.so")],
+                             check=True, capture_output=True, text=True).stdout
+        libs = [line.split()[0] for line in out.splitlines() if line.strip()]
+        assert libs and all(l.startswith(allowed) or l.startswith("/lib") for l in libs), libs
