@@ -133,6 +133,11 @@ impl From<Error> for Fail {
     }
 }
 
+/// A NULL or malformed argument (from the `ffi` helpers) is `AccpotInvalidArgument`.
+fn argument(e: Error) -> Fail {
+    invalid(e.message())
+}
+
 fn invalid(m: impl Into<String>) -> Fail {
     Fail(AccpotStatus::AccpotInvalidArgument, m.into())
 }
@@ -264,7 +269,7 @@ pub unsafe extern "C" fn accpot_set_parameter(
 ) -> AccpotStatus {
     unsafe {
         with(sim, |s| {
-            let n = ffi::string(name, "name")?;
+            let n = ffi::string(name, "name").map_err(argument)?;
             s.set(&n, Value::Real(value))
         })
     }
@@ -280,8 +285,8 @@ pub unsafe extern "C" fn accpot_set_parameter_string(
 ) -> AccpotStatus {
     unsafe {
         with(sim, |s| {
-            let n = ffi::string(name, "name")?;
-            let v = ffi::string(value, "value")?;
+            let n = ffi::string(name, "name").map_err(argument)?;
+            let v = ffi::string(value, "value").map_err(argument)?;
             s.set(&n, Value::String(v))
         })
     }
@@ -372,7 +377,7 @@ pub unsafe extern "C" fn accpot_get_output(
 ) -> AccpotStatus {
     unsafe {
         with(sim, |s| {
-            let n = ffi::string(name, "name")?;
+            let n = ffi::string(name, "name").map_err(argument)?;
             if value.is_null() {
                 return Err(invalid("argument `value` is NULL"));
             }
@@ -425,7 +430,9 @@ pub unsafe extern "C" fn accpot_save_state(
                     ),
                 ));
             }
-            ffi::slice_mut(buf, blob.len(), "buf")?.copy_from_slice(&blob);
+            ffi::slice_mut(buf, blob.len(), "buf")
+                .map_err(argument)?
+                .copy_from_slice(&blob);
             Ok(())
         })
     }
@@ -441,7 +448,7 @@ pub unsafe extern "C" fn accpot_restore_state(
 ) -> AccpotStatus {
     unsafe {
         with(sim, |s| {
-            let blob = ffi::slice(buf, size, "buf")?;
+            let blob = ffi::slice(buf, size, "buf").map_err(argument)?;
             s.running()?.restore_state(blob)?;
             Ok(())
         })
