@@ -968,6 +968,7 @@ impl Simulation {
         }
         payload.push(self.zeta.len() as f64);
         for v in [
+            &self.fs.y,
             &self.zeta,
             &self.phi,
             &self.d1[0],
@@ -1030,13 +1031,17 @@ impl Simulation {
             .map(|k| f64::from_le_bytes(blob[28 + 8 * k..36 + 8 * k].try_into().unwrap()))
             .collect();
         let nf = self.zeta.len();
-        if vals.len() != 2 + 12 + 1 + 6 * nf + OUTPUT_LEN || vals[14] != nf as f64 {
+        if vals.len() != 2 + 12 + 1 + 7 * nf + OUTPUT_LEN || vals[14] != nf as f64 {
             return Err(bad(
                 "its free-surface size does not match this simulation".into()
             ));
         }
         if vals.iter().any(|v| !v.is_finite()) {
             return Err(bad("it holds non-finite values".into()));
+        }
+        let y = vals[15..15 + nf].to_vec();
+        if y.windows(2).any(|w| w[1] <= w[0]) {
+            return Err(bad("its free-surface nodes are not in order".into()));
         }
         self.time = vals[0];
         self.input_time = vals[1];
@@ -1053,11 +1058,16 @@ impl Simulation {
             k += nf;
             v
         };
+        let _ = take();
+        if y != self.fs.y {
+            self.fs.y = y;
+            self.block = Arc::new(FreeSurfaceBlock::new(&self.fs));
+        }
         self.zeta = take();
         self.phi = take();
         self.d1 = [take(), take()];
         self.d2 = [take(), take()];
-        self.outputs = Outputs::from_slice(&vals[15 + 6 * nf..]);
+        self.outputs = Outputs::from_slice(&vals[15 + 7 * nf..]);
         self.geometry = None;
         self.last_eval = None;
         Ok(())
