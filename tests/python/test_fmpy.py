@@ -10,7 +10,7 @@ import numpy as np
 import pytest
 from fmpy import simulate_fmu
 
-from conftest import FMU2, FMU3, STEP, STOP, assert_close, enum_value, output_names, reference
+from conftest import FMU2, FMU3, ROOT, STEP, STOP, assert_close, enum_value, output_names, reference
 from driver import Master
 
 
@@ -161,3 +161,14 @@ def test_corrupt_and_truncated_blobs_are_rejected(version, unzipped):
     # Still usable afterwards.
     m.step(STEP)
     m.free()
+
+
+@pytest.mark.parametrize("name", ["box.txt", "hull.txt"])
+def test_offsets_files_from_the_resources_folder_equal_the_library(name, md2):
+    """A relative section.offsets_file resolves in the FMU's resources folder."""
+    offsets = enum_value(md2, "SectionShape", "offsets")
+    res = simulate_fmu(FMU2, stop_time=0.2, output_interval=STEP,
+                       start_values={"section.shape": offsets, "section.offsets_file": name})
+    ref = reference(stop=0.2, params={"section.shape": "offsets",
+                                      "section.offsets_file": os.path.join(ROOT, "fmu", "resources", name)})
+    assert_close(res, ref, ["time"] + output_names(md2))

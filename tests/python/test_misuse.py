@@ -111,14 +111,15 @@ def test_invalid_parameters_fail_with_the_parameter_named(fmu, md2, capfd):
 
 
 @pytest.mark.parametrize("fmu", [FMU2, FMU3], ids=["fmi2", "fmi3"])
-def test_an_offsets_file_from_the_resources_folder_is_found(fmu, md2):
-    """Relative to resources/: init gets past the file lookup (what the solver does with the
-    contour is its own business)."""
-    start = {"section.shape": enum_value(md2, "SectionShape", "offsets"), "section.offsets_file": "box.txt"}
-    try:
+def test_a_malformed_offsets_file_is_an_error_naming_the_line(fmu, md2, tmpdir_path, capfd):
+    path = os.path.join(tmpdir_path, "bad.txt")
+    with open(path, "w") as f:
+        f.write("# a contour with a typo\n-5 0\n0 -5\n5 O\n-5 0\n")
+    start = {"section.shape": enum_value(md2, "SectionShape", "offsets"), "section.offsets_file": path}
+    with pytest.raises(Exception):
         simulate_fmu(fmu, stop_time=0.05, output_interval=0.05, start_values=start)
-    except Exception as e:  # a solver error is allowed, a missing file is not
-        assert "no such file" not in str(e)
+    text = messages(capfd)
+    assert "bad.txt" in text and "line 4" in text, text
 
 
 @pytest.mark.parametrize("version", [2, 3])
