@@ -143,15 +143,14 @@ unsafe fn run(
     status(inst.call(func, call, f).is_some())
 }
 
+/// A function for a capability the FMU does not have: log why, return `fmi2Error`.
 unsafe fn unsupported(c: fmi2Component, func: &str, why: &str) -> fmi2Status {
-    // SAFETY: as in `run`; the closure never runs because Call::Unsupported is never allowed.
-    let s = unsafe { run(c, func, Call::Unsupported, |_| Ok(())) };
     if !c.is_null() {
         // SAFETY: as in `run`.
         let inst = unsafe { &*(c as *mut Instance) };
         inst.log(Level::Error, &format!("{func}: {why}"));
     }
-    s
+    fmi2Error
 }
 
 fn arg(m: &str) -> Error {

@@ -121,6 +121,7 @@ unsafe fn run(
     status(inst.call(func, call, f).is_some())
 }
 
+/// A function for a capability the FMU does not have: log why, return `fmi3Error`.
 unsafe fn unsupported(c: fmi3Instance, func: &str, why: &str) -> fmi3Status {
     if !c.is_null() {
         // SAFETY: as in `run`.

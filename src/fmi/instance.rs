@@ -73,8 +73,6 @@ pub enum Call {
     DirectionalDerivative,
     GetStatus,
     Dependencies,
-    /// A function for a capability the FMU does not have: never allowed.
-    Unsupported,
 }
 
 impl Call {
@@ -93,7 +91,6 @@ impl Call {
             Call::DirectionalDerivative => N | S,
             Call::GetStatus => S | T | E,
             Call::Dependencies => I | N | S | T,
-            Call::Unsupported => 0,
         }
     }
 }
@@ -271,12 +268,7 @@ impl Instance {
         f: impl FnOnce(&mut Instance) -> Result<R>,
     ) -> Option<R> {
         if call.allowed() & self.mode as u8 == 0 {
-            let e = if call == Call::Unsupported {
-                err(
-                    ErrorKind::CallOrder,
-                    "this function is not supported by this FMU",
-                )
-            } else if self.mode == Mode::Poisoned {
+            let e = if self.mode == Mode::Poisoned {
                 order("the instance is unusable after an internal error; reset or free it")
             } else {
                 order(format!("not allowed in {:?}", self.mode))
