@@ -82,7 +82,7 @@ mod tests {
     fn recovers_known_coefficients() {
         let sigma = 1.3;
         let (a, b, amp, ph) = (2.5, 0.7, 0.2, 0.3);
-        let n = 400;
+        let n = 600;
         let tt = 6.0 * 2.0 * PI / sigma;
         let t: Vec<Real> = (0..=n).map(|k| tt * k as Real / n as Real).collect();
         let f: Vec<Real> = t

@@ -23,7 +23,7 @@
 
 use crate::error::{Error, Result};
 use crate::geometry::{FreeSurfaceGrid, WettedSurface};
-use crate::green::{influence, influence_gradient, point_source, self_normal_derivative};
+use crate::green::{influence, point_source, self_normal_derivative, single_layer};
 use crate::math::{Real, Vec2};
 use faer::Mat;
 use faer::linalg::solvers::{PartialPivLu, Solve};
@@ -43,6 +43,29 @@ pub struct FreeSurfaceBlock {
 }
 
 impl FreeSurfaceBlock {
+    /// The block of `fs`, recomputing from `self` (the block of a grid with the same layout)
+    /// only the rows and columns of nodes that moved.
+    pub fn updated(&self, fs: &FreeSurfaceGrid) -> Self {
+        let n = fs.len();
+        let mut b = self.clone();
+        let moved: Vec<usize> = (0..n).filter(|&k| fs.y[k] != self.nodes[k].x).collect();
+        for &k in &moved {
+            b.nodes[k] = Vec2::new(fs.y[k], 0.0);
+            b.sources[k] = Vec2::new(fs.y[k], fs.height[k]);
+        }
+        for &k in &moved {
+            for m in 0..n {
+                let (v, grad) = point_source(b.nodes[k], b.sources[m]);
+                b.g[(k, m)] = v;
+                b.gz[(k, m)] = grad.y;
+                let (v, grad) = point_source(b.nodes[m], b.sources[k]);
+                b.g[(m, k)] = v;
+                b.gz[(m, k)] = grad.y;
+            }
+        }
+        b
+    }
+
     /// Compute the block of a grid.
     pub fn new(fs: &FreeSurfaceGrid) -> Self {
         let n = fs.len();
@@ -83,6 +106,18 @@ pub struct Bvp {
     dz_body: Mat<Real>,
 }
 
+/// An assembled, not yet factorised system.
+#[derive(Debug, Clone)]
+pub struct Assembly {
+    nb: usize,
+    nf: usize,
+    nc: usize,
+    /// The influence matrix.
+    pub matrix: Mat<Real>,
+    body_phi: Mat<Real>,
+    dz_body: Mat<Real>,
+}
+
 /// The solution of one problem.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Solution {
@@ -103,6 +138,29 @@ impl Bvp {
         fs: &FreeSurfaceGrid,
         block: &FreeSurfaceBlock,
     ) -> Result<Self> {
+        let asm = Self::assemble(wetted, fs, block)?;
+        Ok(Self::factorise(asm))
+    }
+
+    /// Factorise an assembled system.
+    pub fn factorise(asm: Assembly) -> Self {
+        let lu = asm.matrix.partial_piv_lu();
+        Self {
+            nb: asm.nb,
+            nf: asm.nf,
+            nc: asm.nc,
+            lu,
+            body_phi: asm.body_phi,
+            dz_body: asm.dz_body,
+        }
+    }
+
+    /// Assemble the influence matrix and the evaluation operators.
+    pub fn assemble(
+        wetted: &WettedSurface,
+        fs: &FreeSurfaceGrid,
+        block: &FreeSurfaceBlock,
+    ) -> Result<Assembly> {
         let nb = wetted.len();
         let nf = fs.len();
         let nc = usize::from(nf > 0);
@@ -113,12 +171,14 @@ impl Bvp {
         for (i, pi) in panels.iter().enumerate() {
             for (j, pj) in panels.iter().enumerate() {
                 let self_panel = i == j;
-                body_phi[(i, j)] = influence(pi.mid, pj, self_panel).s;
-                a[(i, j)] = if self_panel {
-                    self_normal_derivative(pj)
+                if self_panel {
+                    body_phi[(i, j)] = influence(pi.mid, pj, true).s;
+                    a[(i, j)] = self_normal_derivative(pj);
                 } else {
-                    influence_gradient(pi.mid, pj).s.dot(&pi.n)
-                };
+                    let (v, grad) = single_layer(pi.mid, pj);
+                    body_phi[(i, j)] = v;
+                    a[(i, j)] = grad.dot(&pi.n);
+                }
             }
             for (m, y) in block.sources.iter().enumerate() {
                 let (g, grad) = point_source(pi.mid, *y);
@@ -129,8 +189,9 @@ impl Bvp {
         let mut dz_body = Mat::<Real>::zeros(nf, nb);
         for (k, p) in block.nodes.iter().enumerate() {
             for (j, pj) in panels.iter().enumerate() {
-                a[(nb + k, j)] = influence(*p, pj, false).s;
-                dz_body[(k, j)] = influence_gradient(*p, pj).s.y;
+                let (v, grad) = single_layer(*p, pj);
+                a[(nb + k, j)] = v;
+                dz_body[(k, j)] = grad.y;
             }
             for m in 0..nf {
                 a[(nb + k, nb + m)] = block.g[(k, m)];
@@ -150,12 +211,11 @@ impl Bvp {
                 "an influence coefficient is not finite: a free-surface node or source touches the body",
             ));
         }
-        let lu = a.partial_piv_lu();
-        Ok(Self {
+        Ok(Assembly {
             nb,
             nf,
             nc,
-            lu,
+            matrix: a,
             body_phi,
             dz_body,
         })

@@ -103,6 +103,7 @@ fn straight_gradient(x: Vec2, a: Vec2, b: Vec2) -> InfluenceGradient {
 }
 
 /// Adaptive Gauss quadrature over the arc phi in [p0, p1] of f(q, n_q) ds.
+#[allow(clippy::too_many_arguments)]
 fn arc_adaptive<T, F>(x: Vec2, c: Vec2, r: Real, p0: Real, p1: Real, depth: u32, f: &F, acc: &mut T)
 where
     T: std::ops::AddAssign,
@@ -310,5 +311,39 @@ pub fn self_normal_derivative(panel: &Panel) -> Real {
             }
             -0.5 + INV_2PI * pv
         }
+    }
+}
+
+/// S and grad S of `panel` at `x` (x not on the panel) in one pass.
+pub fn single_layer(x: Vec2, panel: &Panel) -> (Real, Vec2) {
+    match panel.shape {
+        PanelShape::Straight => (
+            straight(x, panel.a, panel.b, false).s,
+            straight_gradient(x, panel.a, panel.b).s,
+        ),
+        PanelShape::Arc {
+            centre,
+            radius,
+            phi0,
+            phi1,
+        } => {
+            let mut acc = SingleLayer::default();
+            let f = |q: Vec2, _nq: Vec2, w: Real| {
+                let d = q - x;
+                let r2 = d.norm_squared();
+                SingleLayer(0.5 * INV_2PI * r2.ln() * w, -d * (INV_2PI * w / r2))
+            };
+            arc_adaptive(x, centre, radius, phi0, phi1, 0, &f, &mut acc);
+            (acc.0, acc.1)
+        }
+    }
+}
+
+#[derive(Clone, Copy, Default)]
+struct SingleLayer(Real, Vec2);
+impl std::ops::AddAssign for SingleLayer {
+    fn add_assign(&mut self, o: Self) {
+        self.0 += o.0;
+        self.1 += o.1;
     }
 }

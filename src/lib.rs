@@ -3,6 +3,8 @@
 //!
 //! See `ARCHITECTURE.md` for the module map and `docs/conventions.md` for axes, signs and units.
 #![warn(missing_docs)]
+// Numerical kernels index several arrays with one loop variable, as the equations do.
+#![allow(clippy::needless_range_loop)]
 
 pub mod analysis;
 pub mod body;

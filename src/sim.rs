@@ -546,12 +546,13 @@ impl Simulation {
             .motion
             .iter()
             .any(|m| m.mode == MotionMode::Input);
-        if uses_inputs && (old.0 != inputs || old.1 != self.time) {
-            if let Err(e) = self.reevaluate() {
-                self.inputs = old.0;
-                self.input_time = old.1;
-                return Err(e);
-            }
+        if uses_inputs
+            && (old.0 != inputs || old.1 != self.time)
+            && let Err(e) = self.reevaluate()
+        {
+            self.inputs = old.0;
+            self.input_time = old.1;
+            return Err(e);
         }
         Ok(())
     }
@@ -671,14 +672,16 @@ impl Simulation {
             }
         }
         let block = if fs.moved_from(&self.fs) {
-            Arc::new(FreeSurfaceBlock::new(&fs))
+            Arc::new(self.block.updated(&fs))
         } else {
             self.block.clone()
         };
         let weights = ForceWeights::new(&wetted, kin.origin);
-        let bvp = Bvp::new(&wetted, &fs, &block)?;
-        let dt = t0.elapsed();
-        self.profile.assembly += dt;
+        let asm = Bvp::assemble(&wetted, &fs, &block)?;
+        let t1 = Instant::now();
+        self.profile.assembly += t1 - t0;
+        let bvp = Bvp::factorise(asm);
+        self.profile.factorisation += t1.elapsed();
         Ok(Geometry {
             kin,
             wetted,
@@ -1061,7 +1064,7 @@ impl Simulation {
         let _ = take();
         if y != self.fs.y {
             self.fs.y = y;
-            self.block = Arc::new(FreeSurfaceBlock::new(&self.fs));
+            self.block = Arc::new(self.block.updated(&self.fs));
         }
         self.zeta = take();
         self.phi = take();

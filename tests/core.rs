@@ -1,5 +1,6 @@
 //! The solver core: impulsive added mass, the impulsive/memory split, still water, parameter
 //! errors, state round trips and offsets sections.
+#![allow(clippy::needless_range_loop)]
 
 use accpot::body::{acceleration_neumann, memory_neumann_bandyk};
 use accpot::{Config, Dof, ErrorKind, Inputs, MotionMode, SectionShape, Simulation};
@@ -146,7 +147,8 @@ fn still_water_stays_still() {
 
 #[test]
 fn invalid_parameters_are_named() {
-    let cases: Vec<(Box<dyn Fn(&mut Config)>, &str)> = vec![
+    type Case = (Box<dyn Fn(&mut Config)>, &'static str);
+    let cases: Vec<Case> = vec![
         (Box::new(|c| c.section.radius = -1.0), "section.radius"),
         (Box::new(|c| c.section.radius = f64::NAN), "section.radius"),
         (Box::new(|c| c.fluid.density = 0.0), "fluid.density"),

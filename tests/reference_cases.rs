@@ -1,6 +1,7 @@
 //! Forced motions of the paper's free-surface sections (Sect. 4.2) at sigma = 1.6 rad/s against
 //! the independent frequency-domain reference (`tests/data/paper-cases.json`), at the default
 //! settings, plus mesh convergence, the energy flux of the radiated waves and the symmetries.
+#![allow(clippy::needless_range_loop)]
 
 use accpot::analysis::{ANALYSIS_PERIODS, Coefficients, first_harmonic, forced_coefficients};
 use accpot::demo::reference;

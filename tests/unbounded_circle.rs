@@ -1,5 +1,6 @@
 //! Circle R = 10 m in unbounded fluid (paper Sect. 4.1, Tables 1-2): the body condition of
 //! phi_t (eq. 18) against the analytic solution, the solved phi_t, and the added mass.
+#![allow(clippy::needless_range_loop)]
 
 use accpot::body::{
     BodyFlow, Kinematics, acceleration_neumann, memory_neumann_bandyk, phi_neumann,

@@ -280,7 +280,7 @@ fn simulate(o: &Options) -> Result<String> {
     let dt = o.step.unwrap_or(period / o.steps_per_period as f64);
     cfg.solver.step = dt;
     let duration = o.duration.unwrap_or(o.periods as f64 * period);
-    if !(duration > 0.0) {
+    if duration.is_nan() || duration <= 0.0 {
         return Err(bad("--duration must be positive"));
     }
     let mut sim = Simulation::new(cfg)?;

@@ -127,6 +127,9 @@ const CORNER_CLUSTER: Real = 0.6;
 /// Clustering of panels towards the waterline.
 const WATERLINE_CLUSTER: Real = 0.9;
 
+/// A smooth piece of the wetted contour: start and end arclength, and what bounds it.
+type Piece = (Real, Real, End, End);
+
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 enum End {
     Corner,
@@ -188,11 +191,7 @@ fn crossings(section: &Section, pose: &Pose) -> Vec<(Real, bool)> {
 
 impl WettedSurface {
     /// The smooth pieces of the wetted contour, as (start, end, start kind, end kind) arclengths.
-    fn pieces_of(
-        section: &Section,
-        pose: &Pose,
-        free_surface: bool,
-    ) -> Result<(Vec<(Real, Real, End, End)>, bool)> {
+    fn pieces_of(section: &Section, pose: &Pose, free_surface: bool) -> Result<(Vec<Piece>, bool)> {
         let corners = &section.corners;
         let p = section.perimeter;
         let cuts = if free_surface {
@@ -295,7 +294,8 @@ impl WettedSurface {
             ranges.push(start..panels.len());
         }
         for p in &panels {
-            if !(p.length > 0.0) || !p.mid.x.is_finite() || !p.mid.y.is_finite() {
+            if p.length.is_nan() || p.length <= 0.0 || !p.mid.x.is_finite() || !p.mid.y.is_finite()
+            {
                 return Err(Error::numerical(
                     "a body panel degenerated (zero length or non-finite position)",
                 ));
