@@ -7,6 +7,8 @@
 set -euo pipefail
 cd "$(dirname "$0")/.."
 root=$PWD
+# Cargo's output folder (CARGO_TARGET_DIR if set); the FMUs always go to target/fmu.
+build_dir=${CARGO_TARGET_DIR:-$root/target}
 out=$root/target/fmu
 stage=$out/stage
 rm -rf "$stage"
@@ -14,13 +16,13 @@ mkdir -p "$stage/fmi2/binaries/linux64" "$stage/fmi3/binaries/x86_64-linux"
 
 build() { # feature, destination
     cargo build --release --quiet --lib --no-default-features --features "$1"
-    cp target/release/libaccpot.so "$2/accpot.so"
+    cp "$build_dir/release/libaccpot.so" "$2/accpot.so"
     strip --strip-debug "$2/accpot.so"
 }
 build fmi2 "$stage/fmi2/binaries/linux64"
 cargo build --release --quiet --example write_model_description --no-default-features --features fmi2
-target/release/examples/write_model_description fmi2 "$stage/fmi2"
-target/release/examples/write_model_description fmi3 "$stage/fmi3"
+"$build_dir/release/examples/write_model_description" fmi2 "$stage/fmi2"
+"$build_dir/release/examples/write_model_description" fmi3 "$stage/fmi3"
 build fmi3 "$stage/fmi3/binaries/x86_64-linux"
 
 for v in fmi2 fmi3; do

@@ -15,8 +15,9 @@ ROOT = os.path.abspath(os.path.join(os.path.dirname(__file__), "..", ".."))
 FMU2 = os.path.join(ROOT, "target", "fmu", "accpot.fmu")
 FMU3 = os.path.join(ROOT, "target", "fmu", "accpot_fmi3.fmu")
 OSP_MD = os.path.join(ROOT, "target", "fmu", "accpot_OspModelDescription.xml")
-REFERENCE = os.path.join(ROOT, "target", "release", "examples", "reference_csv")
-LIBACCPOT = os.path.join(ROOT, "target", "release", "libaccpot.so")
+BUILD = os.environ.get("CARGO_TARGET_DIR") or os.path.join(ROOT, "target")
+REFERENCE = os.path.join(BUILD, "release", "examples", "reference_csv")
+LIBACCPOT = os.path.join(BUILD, "release", "libaccpot.so")
 FMPY_HEADERS = os.path.join(os.path.dirname(__import__("fmpy").__file__), "c-code")
 
 # Short runs: the solver's internal step costs milliseconds.
