@@ -1,0 +1,140 @@
+//! The `accpot` command line as users run it.
+
+use std::process::Command;
+
+fn accpot(args: &[&str]) -> (i32, String, String) {
+    let out = Command::new(env!("CARGO_BIN_EXE_accpot"))
+        .args(args)
+        .output()
+        .expect("run accpot");
+    (
+        out.status.code().unwrap_or(-1),
+        String::from_utf8_lossy(&out.stdout).into_owned(),
+        String::from_utf8_lossy(&out.stderr).into_owned(),
+    )
+}
+
+#[test]
+fn coefficients_json_has_the_documented_fields() {
+    let (code, out, err) = accpot(&[
+        "coefficients",
+        "--section",
+        "circle",
+        "--radius",
+        "10",
+        "--no-free-surface",
+        "--dof",
+        "sway",
+        "--amplitude",
+        "0.1",
+        "--sigma",
+        "1.6",
+        "--steps-per-period",
+        "20",
+        "--periods",
+        "5",
+        "--json",
+    ]);
+    assert_eq!(code, 0, "{err}");
+    let v: serde_json::Value = serde_json::from_str(out.trim()).expect("one JSON object");
+    assert_eq!(v["forced_dof"], "sway");
+    for key in [
+        "sigma",
+        "added_mass",
+        "damping",
+        "added_mass_nd",
+        "damping_nd",
+    ] {
+        assert!(!v[key].is_null(), "missing {key}");
+    }
+    // Unbounded circle: a'22 = 1, no damping.
+    let a22 = v["added_mass_nd"][0].as_f64().unwrap();
+    let b22 = v["damping_nd"][0].as_f64().unwrap();
+    assert!((a22 - 1.0).abs() < 2e-4, "{a22}");
+    assert!(b22.abs() < 1e-6, "{b22}");
+    let a = v["added_mass"][0].as_f64().unwrap();
+    assert!((a / (1025.0 * std::f64::consts::PI * 100.0) - 1.0).abs() < 2e-4);
+}
+
+#[test]
+fn simulate_writes_named_csv_columns() {
+    let (code, out, err) = accpot(&[
+        "simulate",
+        "--section",
+        "box",
+        "--dof",
+        "heave",
+        "--amplitude",
+        "0.1",
+        "--sigma",
+        "1.6",
+        "--duration",
+        "2",
+        "--step",
+        "0.05",
+    ]);
+    assert_eq!(code, 0, "{err}");
+    let mut lines = out.lines();
+    let header: Vec<&str> = lines.next().unwrap().split(',').collect();
+    for col in [
+        "time",
+        "body.heave.position",
+        "force.heave.total",
+        "force.heave.phi_t",
+        "force.heave.velocity_squared",
+        "force.heave.hydrostatic",
+        "force.heave.memory",
+        "impulsive_added_mass.heave_heave",
+        "wave.1.elevation",
+    ] {
+        assert!(header.contains(&col), "missing column {col}");
+    }
+    let rows: Vec<&str> = lines.collect();
+    assert_eq!(rows.len(), 41);
+    let last: Vec<f64> = rows[40].split(',').map(|v| v.parse().unwrap()).collect();
+    assert!((last[0] - 2.0).abs() < 1e-12);
+}
+
+#[test]
+fn bad_options_fail_with_a_message() {
+    for (args, needle) in [
+        (vec!["coefficients", "--dof", "pitch"], "pitch"),
+        (
+            vec![
+                "coefficients",
+                "--section",
+                "circle",
+                "--radius",
+                "-3",
+                "--dof",
+                "heave",
+                "--amplitude",
+                "0.1",
+                "--sigma",
+                "1.6",
+            ],
+            "section.radius",
+        ),
+        (
+            vec![
+                "simulate",
+                "--offsets",
+                "/no/such/file.txt",
+                "--dof",
+                "heave",
+                "--amplitude",
+                "0.1",
+                "--sigma",
+                "1",
+            ],
+            "/no/such/file.txt",
+        ),
+        (vec!["coefficients", "--amplitude", "abc"], "not a number"),
+        (vec!["frobnicate"], "unknown command"),
+        (vec!["coefficients", "--bogus"], "unknown option"),
+    ] {
+        let (code, _, err) = accpot(&args);
+        assert_ne!(code, 0, "{args:?}");
+        assert!(err.contains(needle), "{args:?}: {err}");
+    }
+}
