@@ -13,6 +13,7 @@ pub mod config;
 pub mod demo;
 pub mod error;
 pub mod forces;
+pub mod formulations;
 pub mod geometry;
 pub mod green;
 pub mod math;

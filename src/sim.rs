@@ -25,13 +25,12 @@
 //! the fourth-order Hermite (Obreshkov) rule, with every evaluation on the exact body geometry at
 //! the new time and one factorisation per step.
 
-use crate::body::{
-    BodyFlow, Kinematics, acceleration_neumann, memory_neumann_bandyk, modes, phi_neumann,
-};
+use crate::body::{BodyFlow, Kinematics, acceleration_neumann, modes, phi_neumann};
 use crate::bvp::{Bvp, FreeSurfaceBlock, Solution};
 use crate::config::{Config, Dof, MotionMode, PROBES};
 use crate::error::{Error, ErrorKind, Result};
 use crate::forces::{ForceWeights, impulsive_added_mass};
+use crate::formulations;
 use crate::geometry::freesurface::GridSpec;
 use crate::geometry::panels::PanelPlan;
 use crate::geometry::{FreeSurfaceGrid, Pose, Section, WettedSurface};
@@ -712,7 +711,7 @@ impl Simulation {
         let phi_z = geo.bvp.dz_free_surface(&sol, &geo.block);
         let t1 = Instant::now();
         let flow = BodyFlow::new(w, sol.body.clone(), b);
-        let bm = memory_neumann_bandyk(w, kin, &flow);
+        let bm = formulations::memory_neumann(self.config.solver.formulation, w, kin, &flow)?;
         let ba = acceleration_neumann(w, kin);
         let md: Vec<[Real; 3]> = w.panels.iter().map(|p| modes(p, kin.origin)).collect();
         let mode_cols: Vec<Vec<Real>> = (0..3).map(|i| md.iter().map(|m| m[i]).collect()).collect();
