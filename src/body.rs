@@ -153,6 +153,29 @@ pub fn tangential_derivatives(w: &WettedSurface, v: &[Real]) -> (Vec<Real>, Vec<
     (d1, d2)
 }
 
+/// First and second derivatives of nodal values `v` along a line of ascending, distinct
+/// positions `x`, by five-point finite differences (one-sided near the ends; three points on
+/// lines of three or four nodes; zero on shorter lines).
+pub fn line_derivatives(x: &[Real], v: &[Real]) -> (Vec<Real>, Vec<Real>) {
+    let n = x.len();
+    let mut d1 = vec![0.0; n];
+    let mut d2 = vec![0.0; n];
+    let m = if n >= 5 {
+        5
+    } else if n >= 3 {
+        3
+    } else {
+        return (d1, d2);
+    };
+    for i in 0..n {
+        let start = i.saturating_sub(m / 2).min(n - m);
+        let (w1, w2) = fd_weights(x[i], &x[start..start + m]);
+        d1[i] = (0..m).map(|k| w1[k] * v[start + k]).sum();
+        d2[i] = (0..m).map(|k| w2[k] * v[start + k]).sum();
+    }
+    (d1, d2)
+}
+
 /// Everything about phi on the body that the later stages need.
 #[derive(Debug, Clone, PartialEq)]
 pub struct BodyFlow {

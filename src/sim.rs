@@ -27,7 +27,7 @@
 
 use crate::body::{BodyFlow, Kinematics, acceleration_neumann, modes, phi_neumann};
 use crate::bvp::{Bvp, FreeSurfaceBlock, Solution};
-use crate::config::{Config, Dof, MotionMode, PROBES};
+use crate::config::{Config, Dof, Formulation, MotionMode, PROBES};
 use crate::error::{Error, ErrorKind, Result};
 use crate::forces::{ForceWeights, impulsive_added_mass};
 use crate::formulations;
@@ -232,6 +232,7 @@ pub struct Simulation {
     last_eval: Option<Arc<Evaluation>>,
     profile: StageTimes,
     stable_step: Real,
+    history: formulations::History,
 }
 
 /// Largest `omega h` for which the Hermite predictor-corrector (two corrections) is stable on
@@ -303,6 +304,7 @@ impl Simulation {
             last_eval: None,
             profile: StageTimes::default(),
             stable_step: Real::INFINITY,
+            history: formulations::History::default(),
         };
         s.reevaluate()?;
         if !s.fs.is_empty() {
@@ -711,21 +713,32 @@ impl Simulation {
         let phi_z = geo.bvp.dz_free_surface(&sol, &geo.block);
         let t1 = Instant::now();
         let flow = BodyFlow::new(w, sol.body.clone(), b);
-        let bm = formulations::memory_neumann(self.config.solver.formulation, w, kin, &flow)?;
+        let form = self.config.solver.formulation;
+        let bm = formulations::memory_neumann(form, w, kin, &flow)?;
         let ba = acceleration_neumann(w, kin);
         let md: Vec<[Real; 3]> = w.panels.iter().map(|p| modes(p, kin.origin)).collect();
         let mode_cols: Vec<Vec<Real>> = (0..3).map(|i| md.iter().map(|m| m[i]).collect()).collect();
-        let dir_t: Vec<Real> = zeta
+        let mut dir_t: Vec<Real> = zeta
             .iter()
             .zip(phi_fs)
             .zip(&geo.fs.nu)
             .map(|((z, p), nu)| -g * z - nu * p)
             .collect();
+        if form == Formulation::Kang {
+            // The unknown is d^B phi/dt: its free-surface value is phi_t + V . grad phi.
+            formulations::kang_free_surface_value(&geo.fs, kin, phi_fs, &phi_z, &mut dir_t);
+        }
         let t2 = Instant::now();
-        let sols = geo.bvp.solve(
+        let mut sols = geo.bvp.solve(
             &[&bm, &mode_cols[0], &mode_cols[1], &mode_cols[2]],
             &[Some(&dir_t), None, None, None],
         )?;
+        if form == Formulation::Kang {
+            let conv = formulations::kang_body_convection(w, kin, &flow);
+            for (x, c) in sols[0].body.iter_mut().zip(&conv) {
+                *x -= c;
+            }
+        }
         let acc = kin.acceleration3();
         let combine = |f: &dyn Fn(&Solution) -> &Vec<Real>| -> Vec<Real> {
             let mut v = f(&sols[0]).clone();
@@ -743,20 +756,36 @@ impl Simulation {
             constant: 0.0,
         };
         let _ = &ba;
-        let phi_tz = geo.bvp.dz_free_surface(&full, &geo.block);
+        let mut phi_tz = geo.bvp.dz_free_surface(&full, &geo.block);
+        if form == Formulation::Kang {
+            formulations::kang_free_surface_dz(&geo.fs, kin, phi_fs, &phi_z, &mut phi_tz);
+        }
         let t3 = Instant::now();
         self.profile.solves += (t1 - t0) + (t3 - t2);
         self.profile.derivatives += t2 - t1;
         let mut it = sols.into_iter();
-        let memory = it.next().unwrap().body;
+        let mut memory = it.next().unwrap().body;
         let psi = [
             it.next().unwrap().body,
             it.next().unwrap().body,
             it.next().unwrap().body,
         ];
+        let mut phi_t = full.body;
+        if form == Formulation::BackwardDifference
+            && let Some(bd) = self.history.backward_difference(self.time, w, &flow)
+        {
+            // Only the body pressure is differenced; the free surface keeps the solved phi_t.
+            memory = bd.clone();
+            for j in 0..3 {
+                for (x, y) in memory.iter_mut().zip(&psi[j]) {
+                    *x -= acc[j] * y;
+                }
+            }
+            phi_t = bd;
+        }
         Ok(Evaluation {
             flow,
-            phi_t: full.body,
+            phi_t,
             phi_t_memory: memory,
             psi,
             phi_z,
