@@ -35,7 +35,7 @@ use crate::geometry::freesurface::GridSpec;
 use crate::geometry::panels::PanelPlan;
 use crate::geometry::{FreeSurfaceGrid, Pose, Section, WettedSurface};
 use crate::math::{Real, Vec2};
-use crate::motion::{extrapolate, prescribed};
+use crate::motion::{DofState, extrapolate, prescribed};
 use std::sync::Arc;
 use std::time::{Duration, Instant};
 
@@ -210,6 +210,9 @@ pub struct Evaluation {
     pub phi_z: Vec<Real>,
     /// d(phi_t)/dz at the free-surface nodes.
     pub phi_tz: Vec<Real>,
+    /// Body accelerations (sway, heave, roll) used: prescribed, or solved from the equations of
+    /// motion for free degrees of freedom.
+    pub acceleration: [Real; 3],
 }
 
 /// A running simulation.
@@ -233,6 +236,38 @@ pub struct Simulation {
     profile: StageTimes,
     stable_step: Real,
     history: formulations::History,
+    body: [DofState; 3],
+    rigid: RigidBody,
+    explicit_coupling: bool,
+}
+
+/// Mass properties of the rigid body.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct RigidBody {
+    /// Mass per unit length \[kg/m].
+    pub mass: Real,
+    /// Roll inertia about the centre of gravity \[kg m2/m].
+    pub inertia: Real,
+    /// Centre of gravity in body axes \[m].
+    pub cog: Vec2,
+}
+
+impl RigidBody {
+    /// The rigid-body mass matrix about the body origin, earth axes, at roll angle `angle`
+    /// (eqs. 11-12 in 2D), and the earth-axes position of the centre of gravity.
+    pub fn mass_matrix(&self, angle: Real) -> ([[Real; 3]; 3], Vec2) {
+        let r = crate::math::rotate(self.cog, angle);
+        let m = self.mass;
+        let io = self.inertia + m * r.norm_squared();
+        (
+            [
+                [m, 0.0, -m * r.y],
+                [0.0, m, m * r.x],
+                [-m * r.y, m * r.x, io],
+            ],
+            r,
+        )
+    }
 }
 
 /// Largest `omega h` for which the Hermite predictor-corrector (two corrections) is stable on
@@ -247,17 +282,6 @@ impl Simulation {
     /// Validate the configuration, build the geometry and evaluate the outputs at t = 0.
     pub fn new(config: Config) -> Result<Self> {
         config.validate()?;
-        for d in Dof::ALL {
-            if config.motion[d.index()].mode == MotionMode::Free {
-                return Err(Error::new(
-                    ErrorKind::InvalidParameter,
-                    format!(
-                        "parameter `motion.{}.mode` = free is not available in this version: use fixed, harmonic or input",
-                        d.name()
-                    ),
-                ));
-            }
-        }
         let section = Section::from_config(&config)?;
         let fsurf = config.fluid.free_surface;
         let rest = Pose {
@@ -286,6 +310,7 @@ impl Simulation {
         }
         let block = Arc::new(FreeSurfaceBlock::new(&fs));
         let nf = fs.len();
+        let rigid = Self::rigid_body(&config, &section, &wetted0);
         let mut s = Self {
             config,
             section,
@@ -305,7 +330,20 @@ impl Simulation {
             profile: StageTimes::default(),
             stable_step: Real::INFINITY,
             history: formulations::History::default(),
+            body: [DofState::default(); 3],
+            rigid,
+            explicit_coupling: false,
         };
+        for d in Dof::ALL {
+            let m = &s.config.motion[d.index()];
+            if m.mode == MotionMode::Free {
+                s.body[d.index()] = DofState {
+                    x: m.initial_position,
+                    v: m.initial_velocity,
+                    a: 0.0,
+                };
+            }
+        }
         s.reevaluate()?;
         if !s.fs.is_empty() {
             let omega = s.fastest_free_surface_mode()?;
@@ -400,6 +438,126 @@ impl Simulation {
             ));
         }
         Ok(grid)
+    }
+
+    fn rigid_body(config: &Config, section: &Section, w: &WettedSurface) -> RigidBody {
+        let b = &config.body;
+        let area = if config.fluid.free_surface {
+            ForceWeights::new(w, section.origin_at_rest).submerged_area()
+        } else {
+            section.area()
+        };
+        let mass = if b.mass > 0.0 {
+            b.mass
+        } else {
+            config.fluid.density * area
+        };
+        let inertia = if b.inertia > 0.0 {
+            b.inertia
+        } else {
+            mass * section.radius_of_gyration_squared()
+        };
+        RigidBody {
+            mass,
+            inertia,
+            cog: Vec2::new(b.cog_y, b.cog_z),
+        }
+    }
+
+    /// The rigid body's mass properties (defaults resolved).
+    pub fn rigid_body_properties(&self) -> RigidBody {
+        self.rigid
+    }
+
+    /// Use the naive explicit coupling for free degrees of freedom: the hydrodynamic force of the
+    /// previous step applied to the body mass alone, instead of `(M + M*) dU/dt = F* + ...`.
+    /// Unstable for light bodies; for stability studies only.
+    pub fn set_explicit_coupling(&mut self, on: bool) {
+        self.explicit_coupling = on;
+    }
+
+    /// Accelerations at an evaluation: prescribed ones from `kin`, free ones from the coupled
+    /// equations of motion with the impulsive added mass on the left-hand side,
+    /// `(M + M*)_ff dU_f/dt = F*_f + F_ext,f + W_f + C_f - (M + M*)_fk dU_k/dt`, with W the weight
+    /// and C the centripetal terms of a centre of gravity away from the origin.
+    fn accelerations(
+        &self,
+        geo: &Geometry,
+        kin: &Kinematics,
+        flow: &BodyFlow,
+        sols: &[Solution],
+    ) -> Result<[Real; 3]> {
+        let mut acc = kin.acceleration3();
+        let free: Vec<usize> = (0..3)
+            .filter(|&i| self.config.motion[i].mode == MotionMode::Free)
+            .collect();
+        if free.is_empty() {
+            return Ok(acc);
+        }
+        let rho = self.config.fluid.density;
+        let g = self.config.fluid.gravity;
+        let w = &geo.wetted;
+        let (mrb, rg) = self.rigid.mass_matrix(kin.angle);
+        let m = self.rigid.mass;
+        let om = kin.omega;
+        // Weight at the centre of gravity and the centripetal terms.
+        let mut rhs = [
+            m * om * om * rg.x,
+            -m * g + m * om * om * rg.y,
+            -m * g * rg.x,
+        ];
+        for i in 0..3 {
+            rhs[i] += self.inputs.external[i];
+        }
+        let mut lhs = mrb;
+        if self.explicit_coupling {
+            let f = self.outputs.force_total;
+            for i in 0..3 {
+                rhs[i] += f[i];
+            }
+        } else {
+            let v2: Vec<Real> = (0..w.len())
+                .map(|i| 0.5 * flow.gradient(w, i).norm_squared())
+                .collect();
+            let f_tm = geo.weights.integrate(rho, w, &sols[0].body);
+            let f_v = geo.weights.integrate(rho, w, &v2);
+            let f_h = geo.weights.hydrostatic(rho, g);
+            let psi = [
+                sols[1].body.clone(),
+                sols[2].body.clone(),
+                sols[3].body.clone(),
+            ];
+            let mstar = impulsive_added_mass(&geo.weights, w, rho, &psi);
+            for i in 0..3 {
+                rhs[i] += f_tm[i] + f_v[i] + f_h[i];
+                for j in 0..3 {
+                    lhs[i][j] += mstar[i][j];
+                }
+            }
+        }
+        // Move the known accelerations to the right-hand side and solve for the free ones.
+        let nfree = free.len();
+        let mut a = nalgebra::DMatrix::<Real>::zeros(nfree, nfree);
+        let mut b = nalgebra::DVector::<Real>::zeros(nfree);
+        for (r, &i) in free.iter().enumerate() {
+            b[r] = rhs[i];
+            for j in 0..3 {
+                if let Some(c) = free.iter().position(|&f| f == j) {
+                    a[(r, c)] = lhs[i][j];
+                } else {
+                    b[r] -= lhs[i][j] * acc[j];
+                }
+            }
+        }
+        let x = a.lu().solve(&b).ok_or_else(|| {
+            Error::numerical(
+                "the equations of motion are singular: check body.mass and body.inertia",
+            )
+        })?;
+        for (r, &i) in free.iter().enumerate() {
+            acc[i] = x[r];
+        }
+        Ok(acc)
     }
 
     /// The configuration.
@@ -546,7 +704,7 @@ impl Simulation {
             .config
             .motion
             .iter()
-            .any(|m| m.mode == MotionMode::Input);
+            .any(|m| matches!(m.mode, MotionMode::Input | MotionMode::Free));
         if uses_inputs
             && (old.0 != inputs || old.1 != self.time)
             && let Err(e) = self.reevaluate()
@@ -617,6 +775,7 @@ impl Simulation {
                     self.input_time,
                     t,
                 ),
+                MotionMode::Free => self.body[i],
                 _ => prescribed(m, t, tr),
             };
         }
@@ -739,7 +898,7 @@ impl Simulation {
                 *x -= c;
             }
         }
-        let acc = kin.acceleration3();
+        let acc = self.accelerations(geo, kin, &flow, &sols)?;
         let combine = |f: &dyn Fn(&Solution) -> &Vec<Real>| -> Vec<Real> {
             let mut v = f(&sols[0]).clone();
             for j in 0..3 {
@@ -790,6 +949,7 @@ impl Simulation {
             psi,
             phi_z,
             phi_tz,
+            acceleration: acc,
         })
     }
 
@@ -843,7 +1003,7 @@ impl Simulation {
         let o0 = self.section.origin_at_rest;
         o.position = [kin.origin.x - o0.x, kin.origin.y - o0.y, kin.angle];
         o.velocity = kin.velocity3();
-        o.acceleration = kin.acceleration3();
+        o.acceleration = ev.acceleration;
         if !geo.fs.is_empty() {
             for (k, &y) in self.config.probes.iter().enumerate() {
                 o.probe_elevation[k] = geo.fs.interpolate(zeta, y).unwrap_or(0.0);
@@ -869,6 +1029,11 @@ impl Simulation {
         let ev = self.evaluate(&geo, &zeta, &phi)?;
         let (d1, d2) = self.rates(&geo.fs, &ev, &zeta, &phi);
         let o = self.outputs_from(&geo, &ev, &zeta)?;
+        for i in 0..3 {
+            if self.config.motion[i].mode == MotionMode::Free {
+                self.body[i].a = ev.acceleration[i];
+            }
+        }
         self.zeta = zeta;
         self.phi = phi;
         self.d1 = d1;
@@ -882,17 +1047,33 @@ impl Simulation {
     }
 
     fn advance_to(&mut self, t1: Real) -> Result<()> {
-        let h = t1 - self.time;
-        let kin = self.kinematics(t1);
         let t_prev = self.time;
+        let r = self.advance_inner(t1);
+        if r.is_err() {
+            self.time = t_prev;
+        }
+        r
+    }
+
+    fn advance_inner(&mut self, t1: Real) -> Result<()> {
+        let h = t1 - self.time;
+        let free: Vec<usize> = (0..3)
+            .filter(|&i| self.config.motion[i].mode == MotionMode::Free)
+            .collect();
+        // Free degrees of freedom: predict position and velocity; the geometry of the step is
+        // built at the predicted position (one factorisation per step), the velocities are
+        // corrected with every evaluation.
+        let b0 = self.body;
+        let mut bp = b0;
+        for &i in &free {
+            bp[i].x = b0[i].x + h * b0[i].v + 0.5 * h * h * b0[i].a;
+            bp[i].v = b0[i].v + h * b0[i].a;
+        }
+        self.body = bp;
+        let kin = self.kinematics(t1);
+        self.body = b0;
         self.time = t1;
-        let geo = match self.build_geometry(kin) {
-            Ok(g) => g,
-            Err(e) => {
-                self.time = t_prev;
-                return Err(e);
-            }
-        };
+        let mut geo = self.build_geometry(kin)?;
         // The grid follows the waterline: carry the state over to the new node positions.
         let remap = |v: &[Real]| self.fs.remap(&geo.fs, v);
         let y0 = [remap(&self.zeta), remap(&self.phi)];
@@ -907,21 +1088,11 @@ impl Simulation {
             }
         }
         self.profile.free_surface += tf.elapsed();
-        let mut last = None;
-        for _ in 0..2 {
-            let ev = match self.evaluate(&geo, &y[0], &y[1]) {
-                Ok(e) => e,
-                Err(e) => {
-                    self.time = t_prev;
-                    return Err(e);
-                }
-            };
+        let mut body = bp;
+        let iterations = if nf == 0 && free.is_empty() { 0 } else { 2 };
+        for _ in 0..iterations {
+            let ev = self.evaluate(&geo, &y[0], &y[1])?;
             let (e1, e2) = self.rates(&geo.fs, &ev, &y[0], &y[1]);
-            last = Some((ev, e1, e2));
-            if nf == 0 {
-                break;
-            }
-            let (_, e1, e2) = last.as_ref().unwrap();
             let tf = Instant::now();
             let mut yc = y0.clone();
             for c in 0..2 {
@@ -930,41 +1101,52 @@ impl Simulation {
                         0.5 * h * (y0d1[c][k] + e1[c][k]) + h * h / 12.0 * (y0d2[c][k] - e2[c][k]);
                 }
             }
-            self.profile.free_surface += tf.elapsed();
             y = yc;
+            for &i in &free {
+                let a1 = ev.acceleration[i];
+                body[i].v = b0[i].v + 0.5 * h * (b0[i].a + a1);
+                body[i].x =
+                    b0[i].x + 0.5 * h * (b0[i].v + body[i].v) + h * h / 12.0 * (b0[i].a - a1);
+                body[i].a = a1;
+            }
+            self.profile.free_surface += tf.elapsed();
+            for &i in &free {
+                match i {
+                    0 => geo.kin.u.x = body[0].v,
+                    1 => geo.kin.u.y = body[1].v,
+                    _ => geo.kin.omega = body[2].v,
+                }
+            }
         }
         // Final evaluation with the corrected state: rates for the next step and outputs.
-        let (ev, d1, d2) = if nf == 0 {
-            last.unwrap()
-        } else {
-            let ev = match self.evaluate(&geo, &y[0], &y[1]) {
-                Ok(e) => e,
-                Err(e) => {
-                    self.time = t_prev;
-                    return Err(e);
-                }
-            };
-            let (d1, d2) = self.rates(&geo.fs, &ev, &y[0], &y[1]);
-            (ev, d1, d2)
-        };
+        let ev = self.evaluate(&geo, &y[0], &y[1])?;
+        let (d1, d2) = self.rates(&geo.fs, &ev, &y[0], &y[1]);
         let bound = 1e6;
         if y.iter()
             .flatten()
             .any(|v| !v.is_finite() || v.abs() > bound)
         {
-            self.time = t_prev;
             return Err(Error::numerical(format!(
                 "at t = {t1:.6} s the free surface blew up (non-finite or huge values): reduce solver.step (now {} s)",
                 self.config.solver.step
             )));
         }
-        let o = match self.outputs_from(&geo, &ev, &y[0]) {
-            Ok(o) => o,
-            Err(e) => {
-                self.time = t_prev;
-                return Err(e);
+        for &i in &free {
+            body[i].a = ev.acceleration[i];
+            if !body[i].x.is_finite() || !body[i].v.is_finite() || !body[i].a.is_finite() {
+                return Err(Error::numerical(format!(
+                    "at t = {t1:.6} s the free {} motion blew up: reduce solver.step (now {} s)",
+                    Dof::ALL[i].name(),
+                    self.config.solver.step
+                )));
             }
-        };
+        }
+        let mut o = self.outputs_from(&geo, &ev, &y[0])?;
+        for &i in &free {
+            o.position[i] = body[i].x;
+            o.velocity[i] = body[i].v;
+            o.acceleration[i] = body[i].a;
+        }
         let [z1, p1] = y;
         self.zeta = z1;
         self.phi = p1;
@@ -973,6 +1155,7 @@ impl Simulation {
         self.d1 = d1;
         self.d2 = d2;
         self.outputs = o;
+        self.body = body;
         self.geometry = Some(Arc::new(geo));
         self.last_eval = Some(Arc::new(ev));
         self.profile.steps += 1;
@@ -996,6 +1179,9 @@ impl Simulation {
             &self.inputs.external,
         ] {
             payload.extend_from_slice(a);
+        }
+        for b in &self.body {
+            payload.extend([b.x, b.v, b.a]);
         }
         payload.push(self.zeta.len() as f64);
         for v in [
@@ -1062,7 +1248,7 @@ impl Simulation {
             .map(|k| f64::from_le_bytes(blob[28 + 8 * k..36 + 8 * k].try_into().unwrap()))
             .collect();
         let nf = self.zeta.len();
-        if vals.len() != 2 + 12 + 1 + 7 * nf + OUTPUT_LEN || vals[14] != nf as f64 {
+        if vals.len() != 2 + 12 + 9 + 1 + 7 * nf + OUTPUT_LEN || vals[23] != nf as f64 {
             return Err(bad(
                 "its free-surface size does not match this simulation".into()
             ));
@@ -1070,7 +1256,7 @@ impl Simulation {
         if vals.iter().any(|v| !v.is_finite()) {
             return Err(bad("it holds non-finite values".into()));
         }
-        let y = vals[15..15 + nf].to_vec();
+        let y = vals[24..24 + nf].to_vec();
         if y.windows(2).any(|w| w[1] <= w[0]) {
             return Err(bad("its free-surface nodes are not in order".into()));
         }
@@ -1083,7 +1269,14 @@ impl Simulation {
             acceleration: c3(8),
             external: c3(11),
         };
-        let mut k = 15;
+        for i in 0..3 {
+            self.body[i] = DofState {
+                x: vals[14 + 3 * i],
+                v: vals[15 + 3 * i],
+                a: vals[16 + 3 * i],
+            };
+        }
+        let mut k = 24;
         let mut take = || {
             let v = vals[k..k + nf].to_vec();
             k += nf;
@@ -1098,7 +1291,7 @@ impl Simulation {
         self.phi = take();
         self.d1 = [take(), take()];
         self.d2 = [take(), take()];
-        self.outputs = Outputs::from_slice(&vals[15 + 7 * nf..]);
+        self.outputs = Outputs::from_slice(&vals[24 + 7 * nf..]);
         self.geometry = None;
         self.last_eval = None;
         Ok(())

@@ -171,12 +171,8 @@ fn invalid_parameters_are_named() {
             }),
             "/nonexistent/hull.txt",
         ),
-        (
-            Box::new(|c| {
-                c.motion[0].mode = MotionMode::Free;
-            }),
-            "motion.sway.mode",
-        ),
+        (Box::new(|c| c.body.mass = -5.0), "body.mass"),
+        (Box::new(|c| c.body.cog_z = f64::NAN), "body.cog_z"),
     ];
     for (f, name) in cases {
         let mut c = Config::default();

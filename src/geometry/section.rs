@@ -263,6 +263,30 @@ impl Section {
         }
     }
 
+    /// Squared radius of gyration of the whole contour's area as a uniform lamina about its
+    /// centroid \[m2] (the default roll inertia per unit mass).
+    pub fn radius_of_gyration_squared(&self) -> Real {
+        match &self.curve {
+            Curve::Circle { radius } => 0.5 * radius * radius,
+            Curve::Polygon { vertices, .. } => {
+                let n = vertices.len();
+                let (mut a, mut cx, mut cy, mut ixx, mut iyy) = (0.0, 0.0, 0.0, 0.0, 0.0);
+                for i in 0..n {
+                    let p = vertices[i];
+                    let q = vertices[(i + 1) % n];
+                    let c = cross(p, q);
+                    a += 0.5 * c;
+                    cx += (p.x + q.x) * c / 6.0;
+                    cy += (p.y + q.y) * c / 6.0;
+                    ixx += (p.y * p.y + p.y * q.y + q.y * q.y) * c / 12.0;
+                    iyy += (p.x * p.x + p.x * q.x + q.x * q.x) * c / 12.0;
+                }
+                let (gx, gy) = (cx / a, cy / a);
+                (ixx + iyy) / a - gx * gx - gy * gy
+            }
+        }
+    }
+
     /// Area enclosed by the whole contour \[m2].
     pub fn area(&self) -> Real {
         match &self.curve {
@@ -333,6 +357,7 @@ mod tests {
         assert_eq!(r.corners.len(), 4);
         assert!((r.area() - 400.0).abs() < 1e-12);
         assert!((r.perimeter - 80.0).abs() < 1e-12);
+        assert!((r.radius_of_gyration_squared() - (400.0 + 400.0) / 12.0).abs() < 1e-9);
         // Bottom side: normal into the body is +z.
         let s = 10.0 + 20.0 + 5.0;
         assert!((r.normal(s) - Vec2::new(0.0, 1.0)).norm() < 1e-14);

@@ -1,0 +1,190 @@
+//! Free motions: the coupled equations of motion with the impulsive added mass on the left-hand
+//! side (paper Sects. 2.2 and 2.4).
+#![allow(clippy::needless_range_loop)]
+
+use accpot::analysis::forced_coefficients;
+use accpot::{Config, Dof, Inputs, MotionMode, SectionShape, Simulation};
+use std::f64::consts::PI;
+
+const RHO: f64 = 1025.0;
+const G: f64 = 9.81;
+
+fn free(shape: SectionShape, dof: Dof) -> Config {
+    let mut c = Config::default();
+    c.section.shape = shape;
+    for m in c.motion.iter_mut() {
+        m.mode = MotionMode::Fixed;
+        m.amplitude = 0.0;
+    }
+    c.motion[dof.index()].mode = MotionMode::Free;
+    c
+}
+
+#[test]
+fn unbounded_circle_accelerates_at_f_over_total_mass() {
+    // A circle in unbounded fluid pushed from rest by a constant force accelerates at exactly
+    // F / (m + rho pi R^2), however light it is.
+    for ratio in [1.0, 0.01] {
+        let mut c = free(SectionShape::Circle, Dof::Sway);
+        c.fluid.free_surface = false;
+        let added = RHO * PI * 100.0;
+        c.body.mass = ratio * added;
+        let mut s = Simulation::new(c).unwrap();
+        let f = 5.0e4;
+        let mut i = Inputs::default();
+        i.external[0] = f;
+        s.set_inputs(i).unwrap();
+        let m_star = s.outputs().impulsive_added_mass[0][0];
+        let expected = f / (ratio * added + m_star);
+        assert!((m_star / added - 1.0).abs() < 1e-4);
+        for k in 1..=40 {
+            s.step_to(k as f64 * 0.05).unwrap();
+            let o = s.outputs();
+            let a = o.acceleration[0];
+            assert!(
+                (a / expected - 1.0).abs() < 1e-9,
+                "mass ratio {ratio}, step {k}: {a} vs {expected}"
+            );
+            let t = o.time;
+            assert!((o.velocity[0] / (expected * t) - 1.0).abs() < 1e-9);
+            assert!((o.position[0] / (0.5 * expected * t * t) - 1.0).abs() < 1e-9);
+        }
+    }
+}
+
+/// Natural period from upward zero crossings of the heave motion after the first one.
+fn period_and_decay(t: &[f64], x: &[f64]) -> (f64, Vec<f64>) {
+    let mut up = Vec::new();
+    for k in 1..x.len() {
+        if x[k - 1] < 0.0 && x[k] >= 0.0 {
+            up.push(t[k - 1] + (t[k] - t[k - 1]) * (-x[k - 1]) / (x[k] - x[k - 1]));
+        }
+    }
+    let mut peaks = Vec::new();
+    for k in 1..x.len() - 1 {
+        if x[k] > x[k - 1] && x[k] >= x[k + 1] && x[k] > 0.0 {
+            peaks.push(x[k]);
+        }
+    }
+    // The first cycle after release still carries the start (the impulsive response): use the
+    // second.
+    (up[2] - up[1], peaks)
+}
+
+/// Linear prediction of the heave natural frequency from the solver's own forced-motion
+/// coefficients: omega^2 (m + a33(omega)) = rho g B, with a33 interpolated over a sweep.
+fn predicted_heave(shape: SectionShape, m: f64, beam: f64, sweep: &[f64; 3]) -> (f64, f64) {
+    let mut a33 = Vec::new();
+    let mut b33 = Vec::new();
+    for &w in sweep {
+        let mut c = Config::default();
+        c.section.shape = shape;
+        c.motion[1].frequency = w;
+        let r = forced_coefficients(&c, Dof::Heave, 7, 40).unwrap();
+        a33.push(r.added_mass[1]);
+        b33.push(r.damping[1]);
+    }
+    let interp = |v: &[f64], w: f64| {
+        let k = if w < sweep[1] { 0 } else { 1 };
+        v[k] + (v[k + 1] - v[k]) * (w - sweep[k]) / (sweep[k + 1] - sweep[k])
+    };
+    let c33 = RHO * G * beam;
+    let mut wn = sweep[1];
+    for _ in 0..100 {
+        wn = (c33 / (m + interp(&a33, wn))).sqrt();
+    }
+    let zeta = interp(&b33, wn) / (2.0 * wn * (m + interp(&a33, wn)));
+    (wn, zeta)
+}
+
+fn decay(shape: SectionShape, offset: f64, dt: f64, steps: usize) -> (f64, Vec<f64>) {
+    let mut c = free(shape, Dof::Heave);
+    c.motion[1].initial_position = offset;
+    c.solver.step = dt;
+    let mut s = Simulation::new(c).unwrap();
+    let (mut t, mut x) = (vec![0.0], vec![offset]);
+    for k in 1..=steps {
+        s.step_to(k as f64 * dt).unwrap();
+        t.push(s.time());
+        x.push(s.outputs().position[1]);
+    }
+    period_and_decay(&t, &x)
+}
+
+#[test]
+fn box_heave_decay_matches_the_linear_prediction() {
+    let (wn, zeta) = predicted_heave(SectionShape::Box, RHO * 200.0, 20.0, &[0.60, 0.68, 0.76]);
+    let (period, peaks) = decay(SectionShape::Box, 0.2, 0.1, 500);
+    let predicted = 2.0 * PI / wn;
+    let measured_zeta = (peaks[0] / peaks[2]).ln() / (4.0 * PI);
+    println!(
+        "box: natural period {period:.4} s, linear prediction {predicted:.4} s ({:+.2}%); damping ratio from the decay {measured_zeta:.5}, predicted {zeta:.5}",
+        100.0 * (period / predicted - 1.0)
+    );
+    assert!(
+        (period / predicted - 1.0).abs() < 0.02,
+        "{period} vs {predicted}"
+    );
+    assert!(
+        (measured_zeta / zeta - 1.0).abs() < 0.15,
+        "{measured_zeta} vs {zeta}"
+    );
+}
+
+#[test]
+fn semicircle_heave_decay() {
+    // The semicircle is heavily damped (zeta about 0.16) and its added mass varies fast with
+    // frequency, so its decay is not quite that of one oscillator (the first cycle, still carrying
+    // the release, runs 4% short); the second cycle is checked against the prediction.
+    let (wn, zeta) = predicted_heave(
+        SectionShape::Circle,
+        RHO * 50.0 * PI,
+        20.0,
+        &[0.70, 0.80, 0.90],
+    );
+    let (period, peaks) = decay(SectionShape::Circle, 0.2, 0.1, 250);
+    let predicted = 2.0 * PI / wn;
+    println!(
+        "semicircle: second period {period:.4} s, single-frequency prediction {predicted:.4} s ({:+.2}%), predicted damping ratio {zeta:.4}; peaks {peaks:?}",
+        100.0 * (period / predicted - 1.0)
+    );
+    assert!(
+        (period / predicted - 1.0).abs() < 0.02,
+        "{period} vs {predicted}"
+    );
+    assert!(peaks.windows(2).all(|w| w[1] < w[0]), "{peaks:?}");
+}
+
+#[test]
+fn light_body_is_stable_only_with_the_coupled_formulation() {
+    // A tethered buoy: m / M*33 = 0.01, held in equilibrium by a constant downward force,
+    // released 0.1 m above it.
+    let run = |explicit: bool| -> Result<f64, String> {
+        let mut c = free(SectionShape::Circle, Dof::Heave);
+        let m33 = 0.5 * RHO * PI * 100.0;
+        c.body.mass = 0.01 * m33;
+        c.motion[1].initial_position = 0.1;
+        let mut s = Simulation::new(c).map_err(|e| e.to_string())?;
+        s.set_explicit_coupling(explicit);
+        let mut i = Inputs::default();
+        i.external[1] = 0.01 * m33 * G - RHO * G * 50.0 * PI;
+        s.set_inputs(i).map_err(|e| e.to_string())?;
+        let mut largest: f64 = 0.0;
+        for k in 1..=200 {
+            s.step_to(k as f64 * 0.05).map_err(|e| e.to_string())?;
+            largest = largest.max(s.outputs().position[1].abs());
+            if !(largest < 10.0) {
+                return Err(format!("diverged at step {k}"));
+            }
+        }
+        Ok(largest)
+    };
+    let coupled = run(false).expect("the coupled formulation is stable");
+    assert!(coupled <= 0.1 + 1e-9, "{coupled}");
+    let naive = run(true);
+    println!("coupled: largest |heave| {coupled:.4} m; explicit: {naive:?}");
+    assert!(
+        naive.is_err(),
+        "the naive explicit coupling should diverge: {naive:?}"
+    );
+}
