@@ -159,26 +159,7 @@ fn semicircle_heave_decay() {
 fn light_body_is_stable_only_with_the_coupled_formulation() {
     // A tethered buoy: m / M*33 = 0.01, held in equilibrium by a constant downward force,
     // released 0.1 m above it.
-    let run = |explicit: bool| -> Result<f64, String> {
-        let mut c = free(SectionShape::Circle, Dof::Heave);
-        let m33 = 0.5 * RHO * PI * 100.0;
-        c.body.mass = 0.01 * m33;
-        c.motion[1].initial_position = 0.1;
-        let mut s = Simulation::new(c).map_err(|e| e.to_string())?;
-        s.set_explicit_coupling(explicit);
-        let mut i = Inputs::default();
-        i.external[1] = 0.01 * m33 * G - RHO * G * 50.0 * PI;
-        s.set_inputs(i).map_err(|e| e.to_string())?;
-        let mut largest: f64 = 0.0;
-        for k in 1..=200 {
-            s.step_to(k as f64 * 0.05).map_err(|e| e.to_string())?;
-            largest = largest.max(s.outputs().position[1].abs());
-            if !(largest < 10.0) {
-                return Err(format!("diverged at step {k}"));
-            }
-        }
-        Ok(largest)
-    };
+    let run = |explicit: bool| run_buoy(explicit, 0.01);
     let coupled = run(false).expect("the coupled formulation is stable");
     assert!(coupled <= 0.1 + 1e-9, "{coupled}");
     let naive = run(true);
@@ -187,4 +168,40 @@ fn light_body_is_stable_only_with_the_coupled_formulation() {
         naive.is_err(),
         "the naive explicit coupling should diverge: {naive:?}"
     );
+}
+
+#[test]
+fn explicit_coupling_needs_a_body_heavier_than_its_added_mass() {
+    // The naive coupling feeds -M* a_(n-1) back as a force on m alone: the error grows by
+    // -M*/m per step, so it is stable only for m > M*; the coupled one is stable for every ratio.
+    for (ratio, stable) in [(0.5, false), (0.9, false), (1.2, true), (2.0, true)] {
+        let r = run_buoy(true, ratio);
+        println!("explicit, m / M*33 = {ratio}: {r:?}");
+        assert_eq!(r.is_ok(), stable, "mass ratio {ratio}: {r:?}");
+        assert!(
+            run_buoy(false, ratio).is_ok(),
+            "coupled, mass ratio {ratio}"
+        );
+    }
+}
+
+fn run_buoy(explicit: bool, ratio: f64) -> Result<f64, String> {
+    let mut c = free(SectionShape::Circle, Dof::Heave);
+    let m33 = 0.5 * RHO * PI * 100.0;
+    c.body.mass = ratio * m33;
+    c.motion[1].initial_position = 0.1;
+    let mut s = Simulation::new(c).map_err(|e| e.to_string())?;
+    s.set_explicit_coupling(explicit);
+    let mut i = Inputs::default();
+    i.external[1] = ratio * m33 * G - RHO * G * 50.0 * PI;
+    s.set_inputs(i).map_err(|e| e.to_string())?;
+    let mut largest: f64 = 0.0;
+    for k in 1..=200 {
+        s.step_to(k as f64 * 0.05).map_err(|e| e.to_string())?;
+        largest = largest.max(s.outputs().position[1].abs());
+        if largest.is_nan() || largest > 1.0 {
+            return Err(format!("diverged at step {k}"));
+        }
+    }
+    Ok(largest)
 }
