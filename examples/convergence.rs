@@ -1,0 +1,244 @@
+//! The paper's temporal convergence study (Sect. 4.2, Figs. 3-11): linear coefficients against
+//! the number of steps per period NT, one curve per formulation, sigma = 1.6 rad/s.
+//!
+//! ```text
+//! cargo run --release --example convergence -- [--cases fig05,fig07] [--nt 12,15,20,300]
+//!     [--formulations bandyk,wu,...] [--mesh paper|test] [--out out/convergence]
+//! ```
+//!
+//! Writes `<out>/<case>.csv` (formulation, NT, a'_i, b'_i, wall time, status) and
+//! `<out>/<case>.png` (six panels, a' above b', as the paper lays them out), then the
+//! equal-accuracy cost of backward differencing for the semicircle in heave (issue 6, point 3).
+//! The free surface has no refinement next to the body (`mesh.fs_refinement = 1`); the sweep
+//! starts at the smallest stable NT.
+
+#[path = "../tests/support/cases.rs"]
+mod cases;
+
+use accpot::Formulation;
+use accpot::plot::{Panel, Series, draw};
+use cases::{CASES, Case, Mesh, PAPER_MESH, TEST_MESH};
+use std::fmt::Write as _;
+use std::path::PathBuf;
+use std::time::Instant;
+
+const NT_DEFAULT: [usize; 11] = [10, 12, 15, 20, 25, 30, 50, 75, 100, 200, 300];
+
+struct Point {
+    nt: usize,
+    a: [f64; 3],
+    b: [f64; 3],
+    seconds: f64,
+    status: String,
+}
+
+fn run_point(case: &Case, f: Formulation, mesh: Mesh, nt: usize) -> Point {
+    let t0 = Instant::now();
+    match case.run(f, mesh, nt) {
+        Ok(c) => Point {
+            nt,
+            a: c.added_mass_nd,
+            b: c.damping_nd,
+            seconds: t0.elapsed().as_secs_f64(),
+            status: "ok".into(),
+        },
+        Err(e) => Point {
+            nt,
+            a: [f64::NAN; 3],
+            b: [f64::NAN; 3],
+            seconds: t0.elapsed().as_secs_f64(),
+            status: e.to_string().replace(',', ";"),
+        },
+    }
+}
+
+fn parse_list<T>(s: &str, f: impl Fn(&str) -> Option<T>) -> Vec<T> {
+    s.split(',')
+        .map(|x| f(x.trim()).unwrap_or_else(|| panic!("cannot read `{x}`")))
+        .collect()
+}
+
+fn main() {
+    let mut args = std::env::args().skip(1);
+    let mut case_names: Option<Vec<String>> = None;
+    let mut nts: Vec<usize> = NT_DEFAULT.to_vec();
+    let mut forms: Vec<Formulation> = Formulation::ALL.to_vec();
+    let mut mesh = PAPER_MESH;
+    let mut out = PathBuf::from("out/convergence");
+    let mut cost = true;
+    while let Some(a) = args.next() {
+        let v = args.next().unwrap_or_default();
+        match a.as_str() {
+            "--cases" => case_names = Some(v.split(',').map(String::from).collect()),
+            "--nt" => nts = parse_list(&v, |x| x.parse().ok()),
+            "--formulations" => forms = parse_list(&v, Formulation::parse),
+            "--mesh" => mesh = if v == "test" { TEST_MESH } else { PAPER_MESH },
+            "--out" => out = PathBuf::from(v),
+            "--cost" => cost = v != "no",
+            _ => panic!("unknown argument {a}"),
+        }
+    }
+    std::fs::create_dir_all(&out).expect("output directory");
+    println!(
+        "mesh: {} body panels, {} free-surface nodes per wavelength, mesh.fs_refinement = 1",
+        mesh.body_panels, mesh.fs_nodes_per_wavelength
+    );
+    for case in CASES.iter().filter(|c| {
+        case_names
+            .as_ref()
+            .is_none_or(|n| n.iter().any(|n| c.name.starts_with(n.as_str())))
+    }) {
+        // The smallest stable NT of this grid.
+        let stable = {
+            let cfg = case.config(Formulation::Bandyk, mesh);
+            let sim = accpot::Simulation::new(cfg).expect("the case builds");
+            let h = sim.stable_step();
+            let t = 2.0 * std::f64::consts::PI / cases::SIGMA;
+            if h.is_finite() {
+                (t / h).ceil() as usize
+            } else {
+                1
+            }
+        };
+        let list: Vec<usize> = nts.iter().copied().filter(|&n| n >= stable).collect();
+        println!(
+            "\nFig. {} {}: smallest stable NT = {stable}, NT = {list:?}",
+            case.figure, case.title
+        );
+        let mut results: Vec<(Formulation, Vec<Point>)> = Vec::new();
+        for &f in &forms {
+            // Two runs at a time.
+            let mut pts: Vec<Point> = Vec::new();
+            for chunk in list.chunks(2) {
+                let r: Vec<Point> = std::thread::scope(|s| {
+                    let hs: Vec<_> = chunk
+                        .iter()
+                        .map(|&nt| s.spawn(move || run_point(case, f, mesh, nt)))
+                        .collect();
+                    hs.into_iter().map(|h| h.join().expect("run")).collect()
+                });
+                pts.extend(r);
+            }
+            for p in &pts {
+                println!(
+                    "  {:>19} NT {:>3}: a' = [{:>9.5}, {:>9.5}, {:>9.5}]  b' = [{:>9.5}, {:>9.5}, {:>9.5}]  {:6.1} s  {}",
+                    f.name(),
+                    p.nt,
+                    p.a[0],
+                    p.a[1],
+                    p.a[2],
+                    p.b[0],
+                    p.b[1],
+                    p.b[2],
+                    p.seconds,
+                    if p.status == "ok" { "" } else { &p.status }
+                );
+            }
+            results.push((f, pts));
+        }
+        let mut csv = String::from("formulation,nt,a2,a3,a4,b2,b3,b4,seconds,status\n");
+        for (f, pts) in &results {
+            for p in pts {
+                let _ = writeln!(
+                    csv,
+                    "{},{},{:.8e},{:.8e},{:.8e},{:.8e},{:.8e},{:.8e},{:.3},{}",
+                    f.name(),
+                    p.nt,
+                    p.a[0],
+                    p.a[1],
+                    p.a[2],
+                    p.b[0],
+                    p.b[1],
+                    p.b[2],
+                    p.seconds,
+                    p.status
+                );
+            }
+        }
+        std::fs::write(out.join(format!("{}.csv", case.name)), csv).expect("csv");
+        let j = case.forced.index() + 2;
+        let names = ["sway", "heave", "roll"];
+        let xs: Vec<Vec<(f64, f64)>> = Vec::new();
+        let _ = xs;
+        let mut data: Vec<(String, String, Vec<(String, Vec<f64>, Vec<f64>)>)> = Vec::new();
+        for (kind, get) in [("a", 0usize), ("b", 1usize)] {
+            for i in 0..3 {
+                let title = format!(
+                    "{} coefficients due to {}: {kind}'{}{}",
+                    ["Sway", "Heave", "Roll"][i],
+                    names[case.forced.index()],
+                    i + 2,
+                    j
+                );
+                let series = results
+                    .iter()
+                    .map(|(f, pts)| {
+                        let ok: Vec<&Point> = pts.iter().filter(|p| p.status == "ok").collect();
+                        let x = ok.iter().map(|p| p.nt as f64).collect();
+                        let y = ok
+                            .iter()
+                            .map(|p| if get == 0 { p.a[i] } else { p.b[i] })
+                            .collect();
+                        (f.name().to_string(), x, y)
+                    })
+                    .collect();
+                data.push((title, format!("{kind}'{}{}", i + 2, j), series));
+            }
+        }
+        let panels: Vec<Panel> = data
+            .iter()
+            .map(|(title, yl, series)| Panel {
+                title,
+                y_label: yl,
+                x_label: "NT (dt = T/NT)",
+                series: series
+                    .iter()
+                    .map(|(l, x, y)| Series { label: l, x, y })
+                    .collect(),
+            })
+            .collect();
+        let png = out.join(format!("{}.png", case.name));
+        if let Err(e) = draw(&png, 1500, 800, 3, &panels) {
+            eprintln!("{e}");
+        }
+    }
+    if cost {
+        equal_accuracy_cost(mesh);
+    }
+}
+
+/// Issue 6, point 3: the wall time backward differencing needs to reach the accuracy bandyk
+/// reaches at NT = 20, semicircle in heave, against the NT = 300 bandyk reference.
+fn equal_accuracy_cost(mesh: Mesh) {
+    let case = CASES.iter().find(|c| c.figure == 7).expect("fig. 7");
+    let reference = run_point(case, Formulation::Bandyk, mesh, 300);
+    let err = |p: &Point| {
+        let ea = (p.a[1] / reference.a[1] - 1.0).abs();
+        let eb = (p.b[1] / reference.b[1] - 1.0).abs();
+        ea.max(eb)
+    };
+    let b20 = run_point(case, Formulation::Bandyk, mesh, 20);
+    let target = err(&b20);
+    println!(
+        "\nEqual-accuracy cost, semicircle heave: bandyk NT = 20 error {:.3e} (max of a'33, b'33 against bandyk NT = 300) in {:.2} s",
+        target, b20.seconds
+    );
+    let mut nt = 20;
+    loop {
+        let p = run_point(case, Formulation::BackwardDifference, mesh, nt);
+        let e = err(&p);
+        println!(
+            "  backward_difference NT = {nt}: error {e:.3e} in {:.2} s",
+            p.seconds
+        );
+        if e <= target || nt >= 5000 {
+            println!(
+                "  backward differencing needs NT = {nt} and {:.2} s: {:.1} times the wall time of bandyk at NT = 20",
+                p.seconds,
+                p.seconds / b20.seconds
+            );
+            break;
+        }
+        nt = (nt as f64 * 1.5).round() as usize;
+    }
+}
