@@ -79,6 +79,7 @@ pub unsafe fn opt_string(p: *const c_char) -> Option<String> {
 ///
 /// # Safety
 /// When `out` is not NULL it must be valid for a write of `T`.
+#[cfg_attr(not(feature = "fmi3"), allow(dead_code))]
 pub unsafe fn write<T>(out: *mut T, value: T) {
     if !out.is_null() {
         // SAFETY: non-NULL and valid for writes by the caller's contract.
