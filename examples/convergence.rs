@@ -22,6 +22,9 @@ use std::fmt::Write as _;
 use std::path::PathBuf;
 use std::time::Instant;
 
+/// One curve: label, NT values, coefficient values.
+type Curve = (String, Vec<f64>, Vec<f64>);
+
 const NT_DEFAULT: [usize; 11] = [10, 12, 15, 20, 25, 30, 50, 75, 100, 200, 300];
 
 struct Point {
@@ -83,11 +86,24 @@ fn main() {
         "mesh: {} body panels, {} free-surface nodes per wavelength, mesh.fs_refinement = 1",
         mesh.body_panels, mesh.fs_nodes_per_wavelength
     );
-    for case in CASES.iter().filter(|c| {
+    // The deeply submerged circle has no free-surface stepping; its closed contour of arcs is the
+    // costly part of the assembly, so it is run with 80 panels.
+    let submerged_mesh = Mesh {
+        body_panels: mesh.body_panels.min(80),
+        ..mesh
+    };
+    let mut order: Vec<&Case> = CASES.iter().filter(|c| c.free_surface).collect();
+    order.extend(CASES.iter().filter(|c| !c.free_surface));
+    for case in order.into_iter().filter(|c| {
         case_names
             .as_ref()
             .is_none_or(|n| n.iter().any(|n| c.name.starts_with(n.as_str())))
     }) {
+        let mesh = if case.free_surface {
+            mesh
+        } else {
+            submerged_mesh
+        };
         // The smallest stable NT of this grid.
         let stable = {
             let cfg = case.config(Formulation::Bandyk, mesh);
@@ -102,8 +118,8 @@ fn main() {
         };
         let list: Vec<usize> = nts.iter().copied().filter(|&n| n >= stable).collect();
         println!(
-            "\nFig. {} {}: smallest stable NT = {stable}, NT = {list:?}",
-            case.figure, case.title
+            "\nFig. {} {}: {} body panels, smallest stable NT = {stable}, NT = {list:?}",
+            case.figure, case.title, mesh.body_panels
         );
         let mut results: Vec<(Formulation, Vec<Point>)> = Vec::new();
         for &f in &forms {
@@ -158,9 +174,7 @@ fn main() {
         std::fs::write(out.join(format!("{}.csv", case.name)), csv).expect("csv");
         let j = case.forced.index() + 2;
         let names = ["sway", "heave", "roll"];
-        let xs: Vec<Vec<(f64, f64)>> = Vec::new();
-        let _ = xs;
-        let mut data: Vec<(String, String, Vec<(String, Vec<f64>, Vec<f64>)>)> = Vec::new();
+        let mut data: Vec<(String, String, Vec<Curve>)> = Vec::new();
         for (kind, get) in [("a", 0usize), ("b", 1usize)] {
             for i in 0..3 {
                 let title = format!(
@@ -208,7 +222,10 @@ fn main() {
 }
 
 /// Issue 6, point 3: the wall time backward differencing needs to reach the accuracy bandyk
-/// reaches at NT = 20, semicircle in heave, against the NT = 300 bandyk reference.
+/// reaches at NT = 20, semicircle in heave; the error is the larger relative error of a'33 and
+/// b'33 against bandyk at NT = 300. Backward differencing is run at NT = 300, 600, 1200; when
+/// none of them reaches the target, the NT it needs is extrapolated from its measured
+/// first-order convergence and the wall time from its measured cost per step.
 fn equal_accuracy_cost(mesh: Mesh) {
     let case = CASES.iter().find(|c| c.figure == 7).expect("fig. 7");
     let reference = run_point(case, Formulation::Bandyk, mesh, 300);
@@ -220,25 +237,39 @@ fn equal_accuracy_cost(mesh: Mesh) {
     let b20 = run_point(case, Formulation::Bandyk, mesh, 20);
     let target = err(&b20);
     println!(
-        "\nEqual-accuracy cost, semicircle heave: bandyk NT = 20 error {:.3e} (max of a'33, b'33 against bandyk NT = 300) in {:.2} s",
+        "\nEqual-accuracy cost, semicircle heave: bandyk NT = 20 has error {:.3e} (the larger of a'33, b'33 against bandyk NT = 300) in {:.2} s",
         target, b20.seconds
     );
-    let mut nt = 20;
-    loop {
+    let mut last: Option<(usize, f64)> = None;
+    for nt in [20, 300, 600, 1200] {
         let p = run_point(case, Formulation::BackwardDifference, mesh, nt);
         let e = err(&p);
         println!(
             "  backward_difference NT = {nt}: error {e:.3e} in {:.2} s",
             p.seconds
         );
-        if e <= target || nt >= 5000 {
+        if e <= target {
             println!(
-                "  backward differencing needs NT = {nt} and {:.2} s: {:.1} times the wall time of bandyk at NT = 20",
+                "  backward differencing reaches it at NT = {nt} in {:.2} s: {:.1} times the wall time of bandyk at NT = 20",
                 p.seconds,
                 p.seconds / b20.seconds
             );
-            break;
+            return;
         }
-        nt = (nt as f64 * 1.5).round() as usize;
+        if let Some((n0, e0)) = last {
+            println!(
+                "    observed order between NT = {n0} and {nt}: {:.2}",
+                (e0 / e).ln() / (nt as f64 / n0 as f64).ln()
+            );
+        }
+        last = Some((nt, e));
+        if nt == 1200 {
+            let needed = nt as f64 * e / target;
+            let seconds = p.seconds * needed / nt as f64;
+            println!(
+                "  backward differencing would need NT = {needed:.0} (first order from NT = 1200) and about {seconds:.0} s: {:.0} times the wall time of bandyk at NT = 20 (extrapolated)",
+                seconds / b20.seconds
+            );
+        }
     }
 }

@@ -171,9 +171,9 @@ fn free_surface_gradients(
     let mut pyy = vec![0.0; n];
     let mut pzy = vec![0.0; n];
     let sides = if fs.gap {
-        vec![0..fs.split, fs.split..n]
+        [0..fs.split, fs.split..n]
     } else {
-        vec![0..n]
+        [0..n, n..n]
     };
     for r in sides {
         let x = &fs.y[r.clone()];

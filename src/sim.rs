@@ -930,6 +930,10 @@ impl Simulation {
             it.next().unwrap().body,
         ];
         let mut phi_t = full.body;
+        if self.last_eval.is_none() {
+            // A new or restored simulation: no history to difference against.
+            self.history = formulations::History::default();
+        }
         if form == Formulation::BackwardDifference
             && let Some(bd) = self.history.backward_difference(self.time, w, &flow)
         {
