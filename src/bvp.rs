@@ -48,7 +48,9 @@ impl FreeSurfaceBlock {
     pub fn updated(&self, fs: &FreeSurfaceGrid) -> Self {
         let n = fs.len();
         let mut b = self.clone();
-        let moved: Vec<usize> = (0..n).filter(|&k| fs.y[k] != self.nodes[k].x).collect();
+        let moved: Vec<usize> = (0..n)
+            .filter(|&k| fs.y[k] != self.nodes[k].x || fs.height[k] != self.sources[k].y)
+            .collect();
         for &k in &moved {
             b.nodes[k] = Vec2::new(fs.y[k], 0.0);
             b.sources[k] = Vec2::new(fs.y[k], fs.height[k]);

@@ -790,6 +790,25 @@ impl Simulation {
         }
     }
 
+    /// Lower the desingularised sources next to a body that overhangs the free surface (a
+    /// circle above its centre, a flared hull), so that no source is nearer the body than its own
+    /// node: the laid-out height, shrunk by 0.8 until clear, to no less than a tenth of it.
+    fn keep_sources_outside(&self, fs: &mut FreeSurfaceGrid, pose: &Pose) {
+        let dist = |p: Vec2| {
+            self.section
+                .signed_distance(crate::math::rotate(p - pose.origin, -pose.angle))
+        };
+        for k in 0..fs.len() {
+            let nominal = fs.rest_height[k];
+            let node = dist(Vec2::new(fs.y[k], 0.0));
+            let mut h = nominal;
+            while dist(Vec2::new(fs.y[k], h)) < node && h > 0.1 * nominal {
+                h *= 0.8;
+            }
+            fs.height[k] = h.max(0.1 * nominal);
+        }
+    }
+
     /// Build the geometry and the factorised problem for the body at `kin`.
     pub fn build_geometry(&mut self, kin: Kinematics) -> Result<Geometry> {
         let t0 = Instant::now();
@@ -805,10 +824,13 @@ impl Simulation {
             &self.plan,
             self.config.mesh.body_panels,
         )?;
-        let fs = match (fsurf, wetted.waterline) {
+        let mut fs = match (fsurf, wetted.waterline) {
             (true, Some([l, r])) if self.fs.gap => self.fs.follow(l.x, r.x),
             _ => self.fs.clone(),
         };
+        if fsurf {
+            self.keep_sources_outside(&mut fs, &pose);
+        }
         if fsurf {
             match wetted.waterline {
                 Some([l, r]) => {

@@ -57,6 +57,8 @@ pub struct FreeSurfaceGrid {
     pub weight: Vec<Real>,
     /// Waterline positions (left, right) at rest.
     pub rest_waterline: (Real, Real),
+    /// Source heights as laid out (before any lowering next to an overhanging body).
+    pub rest_height: Vec<Real>,
 }
 
 impl FreeSurfaceGrid {
@@ -125,6 +127,7 @@ impl FreeSurfaceGrid {
         }
         Self {
             rest: y.clone(),
+            rest_height: height.clone(),
             y,
             height,
             nu,
@@ -195,6 +198,7 @@ impl FreeSurfaceGrid {
             split: 0,
             gap: false,
             rest: Vec::new(),
+            rest_height: Vec::new(),
             weight: Vec::new(),
             rest_waterline: (0.0, 0.0),
         }

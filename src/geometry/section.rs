@@ -287,6 +287,29 @@ impl Section {
         }
     }
 
+    /// Distance from `p` (body coordinates) to the contour, negative inside the section.
+    pub fn signed_distance(&self, p: Vec2) -> Real {
+        match &self.curve {
+            Curve::Circle { radius } => p.norm() - radius,
+            Curve::Polygon { vertices, .. } => {
+                let n = vertices.len();
+                let mut d = Real::INFINITY;
+                let mut inside = false;
+                for i in 0..n {
+                    let a = vertices[i];
+                    let b = vertices[(i + 1) % n];
+                    let ab = b - a;
+                    let t = ((p - a).dot(&ab) / ab.norm_squared()).clamp(0.0, 1.0);
+                    d = d.min((p - (a + ab * t)).norm());
+                    if (a.y > p.y) != (b.y > p.y) && p.x < a.x + (p.y - a.y) / (b.y - a.y) * ab.x {
+                        inside = !inside;
+                    }
+                }
+                if inside { -d } else { d }
+            }
+        }
+    }
+
     /// Area enclosed by the whole contour \[m2].
     pub fn area(&self) -> Real {
         match &self.curve {
