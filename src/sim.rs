@@ -791,8 +791,9 @@ impl Simulation {
     }
 
     /// Lower the desingularised sources next to a body that overhangs the free surface (a
-    /// circle above its centre, a flared hull), so that no source is nearer the body than its own
-    /// node: the laid-out height, shrunk by 0.8 until clear, to no less than a tenth of it.
+    /// circle above its centre, a flared hull), so that no source comes nearer the body than half
+    /// its node's distance: the largest such height up to the laid-out one (no less than a tenth
+    /// of it).
     fn keep_sources_outside(&self, fs: &mut FreeSurfaceGrid, pose: &Pose) {
         let dist = |p: Vec2| {
             self.section
@@ -800,12 +801,24 @@ impl Simulation {
         };
         for k in 0..fs.len() {
             let nominal = fs.rest_height[k];
-            let node = dist(Vec2::new(fs.y[k], 0.0));
-            let mut h = nominal;
-            while dist(Vec2::new(fs.y[k], h)) < node && h > 0.1 * nominal {
-                h *= 0.8;
-            }
-            fs.height[k] = h.max(0.1 * nominal);
+            let limit = 0.5 * dist(Vec2::new(fs.y[k], 0.0));
+            let clear = |h: Real| dist(Vec2::new(fs.y[k], h)) >= limit;
+            fs.height[k] = if clear(nominal) {
+                nominal
+            } else {
+                // The largest clear height, by bisection, so that it varies continuously with the
+                // body's position.
+                let (mut lo, mut hi) = (0.1 * nominal, nominal);
+                for _ in 0..40 {
+                    let mid = 0.5 * (lo + hi);
+                    if clear(mid) {
+                        lo = mid;
+                    } else {
+                        hi = mid;
+                    }
+                }
+                lo
+            };
         }
     }
 
@@ -1156,6 +1169,21 @@ impl Simulation {
                 "at t = {t1:.6} s the free surface blew up (non-finite or huge values): reduce solver.step (now {} s)",
                 self.config.solver.step
             )));
+        }
+        // The linearised free surface cannot hold slopes beyond 1 (45 degrees): a steeper one
+        // means the motion has left the model's validity, or the computation is blowing up.
+        let zeta = &y[0];
+        for k in 1..nf {
+            if geo.fs.gap && k == geo.fs.split {
+                continue;
+            }
+            let slope = (zeta[k] - zeta[k - 1]) / (geo.fs.y[k] - geo.fs.y[k - 1]);
+            if slope.abs() > 1.0 {
+                return Err(Error::numerical(format!(
+                    "at t = {t1:.6} s the free surface is steeper than 45 degrees near y = {:.3} m: the linearised free-surface conditions no longer hold (the motion is too large) or the computation is blowing up (reduce solver.step)",
+                    geo.fs.y[k]
+                )));
+            }
         }
         for &i in &free {
             body[i].a = ev.acceleration[i];
