@@ -55,6 +55,22 @@ fn rule8() -> &'static Rule {
     })
 }
 
+fn rule4() -> &'static Rule {
+    static R: OnceLock<Rule> = OnceLock::new();
+    R.get_or_init(|| {
+        let (x, w) = gauss_legendre(4);
+        Rule { x, w }
+    })
+}
+
+fn rule3() -> &'static Rule {
+    static R: OnceLock<Rule> = OnceLock::new();
+    R.get_or_init(|| {
+        let (x, w) = gauss_legendre(3);
+        Rule { x, w }
+    })
+}
+
 fn rule16() -> &'static Rule {
     static R: OnceLock<Rule> = OnceLock::new();
     R.get_or_init(|| {
@@ -114,7 +130,15 @@ where
     let len = r * (p1 - p0);
     let dist = (x - qm).norm();
     if dist > 1.6 * len || depth >= 40 {
-        let g = rule8();
+        // The kernels are analytic off the arc; an n-point rule errs like rho^(-2n) with rho
+        // about 4 dist / len, so fewer points serve far targets at the same 1e-11 accuracy.
+        let g = if dist > 25.0 * len {
+            rule3()
+        } else if dist > 6.0 * len {
+            rule4()
+        } else {
+            rule8()
+        };
         for (&gx, &gw) in g.x.iter().zip(&g.w) {
             let phi = p0 + (p1 - p0) * gx;
             let e = Vec2::new(phi.cos(), phi.sin());
