@@ -7,6 +7,7 @@
 #![allow(clippy::needless_range_loop)]
 
 pub mod analysis;
+pub mod bench;
 pub mod body;
 pub mod bvp;
 pub mod config;

@@ -170,6 +170,8 @@ pub struct StageTimes {
     pub solves: Duration,
     /// Tangential derivatives and the phi_t body condition.
     pub derivatives: Duration,
+    /// The part of `solves` spent on phi_t^M and psi_1..3 (the acceleration potential).
+    pub acceleration_solves: Duration,
     /// Pressure integration.
     pub forces: Duration,
     /// Free-surface predictor-corrector arithmetic.
@@ -956,6 +958,7 @@ impl Simulation {
         }
         let t3 = Instant::now();
         self.profile.solves += (t1 - t0) + (t3 - t2);
+        self.profile.acceleration_solves += t3 - t2;
         self.profile.derivatives += t2 - t1;
         let mut it = sols.into_iter();
         let mut memory = it.next().unwrap().body;

@@ -20,6 +20,8 @@ USAGE:
       Added mass and damping of the forced column from a forced-motion run.
   accpot simulate SECTION MOTION [MESH] [--duration S] [--step DT] [--output FILE.csv]
       Time series (motions, every force part, M*, wave probes) as CSV (stdout by default).
+  accpot bench [--json]
+      Cost of a time step by stage at the paper's resolution and over 50 to 800 body panels.
 
 SECTION:  --section circle|box|offsets  [--radius R] [--beam B] [--draft T]
           [--offsets FILE] [--submergence D] [--no-free-surface] [--rho RHO] [--gravity G]
@@ -301,6 +303,15 @@ fn run(args: &[String]) -> Result<String> {
     let cmd = args.first().map(String::as_str).unwrap_or("help");
     match cmd {
         "help" | "--help" | "-h" => Ok(HELP.to_string()),
+        "bench" => {
+            let json = args.iter().any(|a| a == "--json");
+            if let Some(bad_arg) = args[1..].iter().find(|a| *a != "--json") {
+                return Err(bad(format!(
+                    "bench: unknown option `{bad_arg}` (only --json)"
+                )));
+            }
+            accpot::bench::run(json, &[50, 100, 200, 400, 800])
+        }
         "coefficients" | "simulate" | "demo" => {
             let o = parse(&args[1..])?;
             match cmd {

@@ -1,0 +1,195 @@
+//! Benchmarks that print (never timed tests): the cost of a time step by stage, its ratio to one
+//! LU factorisation, how the cost grows with the problem size, the real-time factor and the
+//! peak memory. `accpot bench [--json]` and `cargo run --release --example bench` run them.
+
+use crate::bvp::Bvp;
+use crate::config::Config;
+use crate::error::Result;
+use crate::report::json_number;
+use crate::sim::Simulation;
+use std::time::{Duration, Instant};
+
+/// Timings of one configuration.
+#[derive(Debug, Clone, PartialEq)]
+pub struct StepCost {
+    /// Body panels on the whole contour (`mesh.body_panels`).
+    pub body_panels: usize,
+    /// Wetted panels.
+    pub wetted: usize,
+    /// Free-surface nodes.
+    pub fs_nodes: usize,
+    /// Per stage: assembly, factorisation, solves, derivatives, forces, free surface.
+    pub stages: [Duration; 6],
+    /// The part of the solves spent on phi_t^M and psi (the acceleration potential).
+    pub acceleration: Duration,
+    /// Whole step, wall time.
+    pub step: Duration,
+    /// One faer LU of the step's matrix.
+    pub lu: Duration,
+    /// Simulated seconds per wall second.
+    pub realtime_factor: f64,
+}
+
+/// Measure `steps` steps of the paper's forced heave with `body_panels` panels and the free
+/// surface scaled with them (25 nodes per wavelength at 150 panels).
+pub fn step_cost(body_panels: usize, steps: u32) -> Result<StepCost> {
+    let mut c = Config::default();
+    let scale = body_panels as f64 / 150.0;
+    c.mesh.body_panels = body_panels;
+    c.mesh.fs_nodes_per_wavelength = (25.0 * scale).clamp(8.0, 400.0);
+    let period = 2.0 * std::f64::consts::PI / 1.6;
+    // The step is kept at T/50 unless the finer grid needs less.
+    let mut sim = Simulation::new(c.clone()).or_else(|_| {
+        c.solver.step = 0.02;
+        Simulation::new(c.clone())
+    })?;
+    let dt = sim.stable_step().min(period / 50.0) * 0.99;
+    let dt = if dt < c.solver.step {
+        dt
+    } else {
+        c.solver.step.min(period / 50.0)
+    };
+    c.solver.step = dt;
+    sim = Simulation::new(c)?;
+    for k in 1..=5 {
+        sim.step_to(k as f64 * dt)?;
+    }
+    let p0 = sim.profile();
+    let t0 = Instant::now();
+    for k in 6..(6 + steps) {
+        sim.step_to(k as f64 * dt)?;
+    }
+    let step = t0.elapsed() / steps;
+    let p1 = sim.profile();
+    let per = |a: Duration, b: Duration| (a - b) / steps;
+    let kin = sim.kinematics(sim.time());
+    let geo = sim.build_geometry(kin)?;
+    let asm = Bvp::assemble(&geo.wetted, &geo.fs, &geo.block)?;
+    let reps = (20_000_000 / (asm.matrix.nrows().pow(3) as u64 / 10 + 1)).clamp(3, 50) as u32;
+    let tl = Instant::now();
+    for _ in 0..reps {
+        std::hint::black_box(asm.matrix.partial_piv_lu());
+    }
+    let lu = tl.elapsed() / reps;
+    Ok(StepCost {
+        body_panels,
+        wetted: geo.wetted.len(),
+        fs_nodes: geo.fs.len(),
+        stages: [
+            per(p1.assembly, p0.assembly),
+            per(p1.factorisation, p0.factorisation),
+            per(p1.solves, p0.solves),
+            per(p1.derivatives, p0.derivatives),
+            per(p1.forces, p0.forces),
+            per(p1.free_surface, p0.free_surface),
+        ],
+        acceleration: per(p1.acceleration_solves, p0.acceleration_solves),
+        step,
+        lu,
+        realtime_factor: dt / step.as_secs_f64(),
+    })
+}
+
+/// Peak resident memory of this process \[bytes], from /proc (Linux), if available.
+pub fn peak_memory() -> Option<u64> {
+    let s = std::fs::read_to_string("/proc/self/status").ok()?;
+    let line = s.lines().find(|l| l.starts_with("VmHWM:"))?;
+    let kb: u64 = line.split_whitespace().nth(1)?.parse().ok()?;
+    Some(kb * 1024)
+}
+
+/// Least-squares slope of log(cost) against log(unknowns).
+fn exponent(points: &[(f64, f64)]) -> f64 {
+    let n = points.len() as f64;
+    let (sx, sy) = points
+        .iter()
+        .fold((0.0, 0.0), |(a, b), (x, y)| (a + x.ln(), b + y.ln()));
+    let (mx, my) = (sx / n, sy / n);
+    let num: f64 = points
+        .iter()
+        .map(|(x, y)| (x.ln() - mx) * (y.ln() - my))
+        .sum();
+    let den: f64 = points.iter().map(|(x, _)| (x.ln() - mx).powi(2)).sum();
+    num / den
+}
+
+/// Run the benchmark: the paper's resolution and a sweep of resolutions; a table, or one JSON
+/// object.
+pub fn run(json: bool, sweep: &[usize]) -> Result<String> {
+    let paper = step_cost(150, 100)?;
+    let mut points = Vec::new();
+    let mut rows = Vec::new();
+    for &n in sweep {
+        let c = step_cost(n, if n > 300 { 5 } else { 20 })?;
+        points.push(((c.wetted + c.fs_nodes) as f64, c.step.as_secs_f64()));
+        rows.push(c);
+    }
+    let slope = if points.len() >= 2 {
+        exponent(&points)
+    } else {
+        f64::NAN
+    };
+    let ms = |d: Duration| d.as_secs_f64() * 1e3;
+    let step = paper.step.as_secs_f64();
+    let extra = paper.acceleration.as_secs_f64() + paper.stages[3].as_secs_f64();
+    let accel_over_velocity = step / (step - extra);
+    let memory = peak_memory();
+    if json {
+        return Ok(format!(
+            "{{\"step_over_lu\": {}, \"cost_exponent\": {}, \"accpot_over_velocity_only\": {}, \"equal_accuracy_speedup\": null, \"realtime_factor\": {}, \"fmu_over_library\": null, \"step_ms\": {}, \"lu_ms\": {}, \"peak_memory_bytes\": {}, \"not_measured\": \"equal_accuracy_speedup and fmu_over_library are measured by examples/convergence.rs and tests/python, not here\"}}\n",
+            json_number(step / paper.lu.as_secs_f64()),
+            json_number(slope),
+            json_number(accel_over_velocity),
+            json_number(paper.realtime_factor),
+            json_number(ms(paper.step)),
+            json_number(ms(paper.lu)),
+            memory
+                .map(|m| m.to_string())
+                .unwrap_or_else(|| "null".into()),
+        ));
+    }
+    let names = [
+        "assembly",
+        "factorisation",
+        "solves",
+        "derivatives",
+        "forces",
+        "free surface",
+    ];
+    let mut s = format!(
+        "paper's resolution: {} wetted panels, {} free-surface nodes\n",
+        paper.wetted, paper.fs_nodes
+    );
+    for (n, t) in names.iter().zip(paper.stages) {
+        s += &format!("  {n:<16}{:>9.3} ms\n", ms(t));
+    }
+    s += &format!(
+        "  whole step      {:>9.3} ms; one LU {:.3} ms; step / LU = {:.2}\n  acceleration potential (phi_t^M, psi solves and the phi_t body condition): {:.3} ms, step / step without it = {:.3}\n  real-time factor {:.1}; peak memory {}\n",
+        ms(paper.step),
+        ms(paper.lu),
+        step / paper.lu.as_secs_f64(),
+        extra * 1e3,
+        accel_over_velocity,
+        paper.realtime_factor,
+        memory
+            .map(|m| format!("{:.1} MiB", m as f64 / 1048576.0))
+            .unwrap_or_else(|| "n/a".into())
+    );
+    s += "\nsweep (body_panels,wetted,fs_nodes,unknowns,step_ms,lu_ms,assembly_ms,factorisation_ms,solves_ms)\n";
+    for c in &rows {
+        s += &format!(
+            "{},{},{},{},{:.3},{:.3},{:.3},{:.3},{:.3}\n",
+            c.body_panels,
+            c.wetted,
+            c.fs_nodes,
+            c.wetted + c.fs_nodes,
+            ms(c.step),
+            ms(c.lu),
+            ms(c.stages[0]),
+            ms(c.stages[1]),
+            ms(c.stages[2])
+        );
+    }
+    s += &format!("fitted exponent of the step cost in the number of unknowns: {slope:.2}\n");
+    Ok(s)
+}
