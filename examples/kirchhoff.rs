@@ -5,6 +5,7 @@
 //! docs/method.md).
 //!
 //!     cargo run --release --example kirchhoff [-- V_SWAY V_HEAVE OMEGA STEPS]
+#![allow(clippy::needless_range_loop)]
 use accpot::{Config, MotionMode, SectionShape, Simulation};
 fn main() {
     let a: Vec<f64> = std::env::args()
