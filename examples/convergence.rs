@@ -4,11 +4,13 @@
 //! ```text
 //! cargo run --release --example convergence -- [--cases fig05,fig07] [--nt 12,15,20,300]
 //!     [--formulations bandyk,wu,...] [--mesh paper|test] [--out out/convergence]
+//!     [--cost no] [--from-csv yes]
 //! ```
 //!
 //! Writes `<out>/<case>.csv` (formulation, NT, a'_i, b'_i, wall time, status) and
 //! `<out>/<case>.png` (six panels, a' above b', as the paper lays them out), then the
 //! equal-accuracy cost of backward differencing for the semicircle in heave (issue 6, point 3).
+//! `--from-csv yes` redraws the figures from the CSV files of an earlier run.
 //! The free surface has no refinement next to the body (`mesh.fs_refinement = 1`); the sweep
 //! starts at the smallest stable NT.
 
@@ -69,6 +71,7 @@ fn main() {
     let mut mesh = PAPER_MESH;
     let mut out = PathBuf::from("out/convergence");
     let mut cost = true;
+    let mut from_csv = false;
     while let Some(a) = args.next() {
         let v = args.next().unwrap_or_default();
         match a.as_str() {
@@ -78,6 +81,7 @@ fn main() {
             "--mesh" => mesh = if v == "test" { TEST_MESH } else { PAPER_MESH },
             "--out" => out = PathBuf::from(v),
             "--cost" => cost = v != "no",
+            "--from-csv" => from_csv = v == "yes",
             _ => panic!("unknown argument {a}"),
         }
     }
@@ -121,6 +125,12 @@ fn main() {
             "\nFig. {} {}: {} body panels, smallest stable NT = {stable}, NT = {list:?}",
             case.figure, case.title, mesh.body_panels
         );
+        let csv_path = out.join(format!("{}.csv", case.name));
+        if from_csv {
+            let text = std::fs::read_to_string(&csv_path).expect("the CSV of an earlier run");
+            draw_figure(case, &read_csv(&text), &out);
+            continue;
+        }
         let mut results: Vec<(Formulation, Vec<Point>)> = Vec::new();
         for &f in &forms {
             // Two runs at a time.
@@ -171,7 +181,41 @@ fn main() {
                 );
             }
         }
-        std::fs::write(out.join(format!("{}.csv", case.name)), csv).expect("csv");
+        std::fs::write(&csv_path, csv).expect("csv");
+        draw_figure(case, &results, &out);
+    }
+    if cost && !from_csv {
+        equal_accuracy_cost(mesh);
+    }
+}
+
+/// Read the CSV written by an earlier run.
+fn read_csv(text: &str) -> Vec<(Formulation, Vec<Point>)> {
+    let mut results: Vec<(Formulation, Vec<Point>)> = Vec::new();
+    for line in text.lines().skip(1) {
+        let c: Vec<&str> = line.splitn(10, ',').collect();
+        let f = Formulation::parse(c[0]).expect("a formulation");
+        let num = |k: usize| c[k].parse::<f64>().unwrap_or(f64::NAN);
+        let p = Point {
+            nt: c[1].parse().expect("NT"),
+            a: [num(2), num(3), num(4)],
+            b: [num(5), num(6), num(7)],
+            seconds: num(8),
+            status: c[9].to_string(),
+        };
+        match results.iter_mut().find(|(g, _)| *g == f) {
+            Some((_, v)) => v.push(p),
+            None => results.push((f, vec![p])),
+        }
+    }
+    results
+}
+
+/// Six panels, a' above b', one curve per formulation. Panels whose values are all below 0.002
+/// (zero by theory) are drawn on the range +-0.01 as the paper does, instead of magnifying the
+/// round-off.
+fn draw_figure(case: &Case, results: &[(Formulation, Vec<Point>)], out: &std::path::Path) {
+    {
         let j = case.forced.index() + 2;
         let names = ["sway", "heave", "roll"];
         let mut data: Vec<(String, String, Vec<Curve>)> = Vec::new();
@@ -199,6 +243,24 @@ fn main() {
                 data.push((title, format!("{kind}'{}{}", i + 2, j), series));
             }
         }
+        let nt_min = results
+            .iter()
+            .flat_map(|(_, p)| p.iter().map(|p| p.nt as f64))
+            .fold(f64::INFINITY, f64::min);
+        let range_x = [nt_min, nt_min];
+        let range_y = [-0.01, 0.01];
+        for (_, _, series) in data.iter_mut() {
+            let small = series
+                .iter()
+                .all(|(_, _, y)| y.iter().all(|v| v.abs() < 0.002));
+            if small {
+                series.push((
+                    "(axis +-0.01)".to_string(),
+                    range_x.to_vec(),
+                    range_y.to_vec(),
+                ));
+            }
+        }
         let panels: Vec<Panel> = data
             .iter()
             .map(|(title, yl, series)| Panel {
@@ -215,9 +277,6 @@ fn main() {
         if let Err(e) = draw(&png, 1500, 800, 3, &panels) {
             eprintln!("{e}");
         }
-    }
-    if cost {
-        equal_accuracy_cost(mesh);
     }
 }
 
