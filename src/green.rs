@@ -47,34 +47,17 @@ struct Rule {
     w: Vec<Real>,
 }
 
-fn rule8() -> &'static Rule {
-    static R: OnceLock<Rule> = OnceLock::new();
-    R.get_or_init(|| {
-        let (x, w) = gauss_legendre(8);
-        Rule { x, w }
-    })
-}
-
-fn rule4() -> &'static Rule {
-    static R: OnceLock<Rule> = OnceLock::new();
-    R.get_or_init(|| {
-        let (x, w) = gauss_legendre(4);
-        Rule { x, w }
-    })
-}
-
-fn rule3() -> &'static Rule {
-    static R: OnceLock<Rule> = OnceLock::new();
-    R.get_or_init(|| {
-        let (x, w) = gauss_legendre(3);
-        Rule { x, w }
-    })
-}
-
-fn rule16() -> &'static Rule {
-    static R: OnceLock<Rule> = OnceLock::new();
-    R.get_or_init(|| {
-        let (x, w) = gauss_legendre(16);
+/// The Gauss-Legendre rule of `n` points on [0, 1] (n = 3, 4, 8 or 16), computed once.
+fn rule(n: usize) -> &'static Rule {
+    static RULES: [OnceLock<Rule>; 4] = [const { OnceLock::new() }; 4];
+    let slot = match n {
+        3 => 0,
+        4 => 1,
+        8 => 2,
+        _ => 3,
+    };
+    RULES[slot].get_or_init(|| {
+        let (x, w) = gauss_legendre([3, 4, 8, 16][slot]);
         Rule { x, w }
     })
 }
@@ -133,11 +116,11 @@ where
         // The kernels are analytic off the arc; an n-point rule errs like rho^(-2n) with rho
         // about 4 dist / len, so fewer points serve far targets at the same 1e-11 accuracy.
         let g = if dist > 25.0 * len {
-            rule3()
+            rule(3)
         } else if dist > 6.0 * len {
-            rule4()
+            rule(4)
         } else {
-            rule8()
+            rule(8)
         };
         for (&gx, &gw) in g.x.iter().zip(&g.w) {
             let phi = p0 + (p1 - p0) * gx;
@@ -193,7 +176,7 @@ pub fn influence(x: Vec2, panel: &Panel, self_panel: bool) -> Influence {
         } => {
             if self_panel {
                 // ln|x - q| = ln|s - s_x| + ln(|x - q| / |s - s_x|); the second part is smooth.
-                let g = rule16();
+                let g = rule(16);
                 let pm = 0.5 * (phi0 + phi1);
                 let len = radius * (phi1 - phi0);
                 let mut s = 0.0;
@@ -323,7 +306,7 @@ pub fn self_normal_derivative(panel: &Panel) -> Real {
             phi0,
             phi1,
         } => {
-            let g = rule16();
+            let g = rule(16);
             let len = radius * (phi1 - phi0);
             let x = panel.mid;
             let mut pv = 0.0;
