@@ -147,6 +147,12 @@ pub fn parse_offsets(text: &str) -> Result<Vec<Vec2>> {
         )));
     }
     pts.pop();
+    if pts.len() < 3 {
+        return Err(bad(format!(
+            "the closed contour has {} points besides the repeated first one; at least 3 are needed",
+            pts.len()
+        )));
+    }
     Ok(pts)
 }
 
