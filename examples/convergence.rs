@@ -4,7 +4,7 @@
 //! ```text
 //! cargo run --release --example convergence -- [--cases fig05,fig07] [--nt 12,15,20,300]
 //!     [--formulations bandyk,wu,...] [--mesh paper|test] [--out out/convergence]
-//!     [--cost no] [--from-csv yes]
+//!     [--cost no] [--from-csv yes] [--png 1500x800]
 //! ```
 //!
 //! Writes `<out>/<case>.csv` (formulation, NT, a'_i, b'_i, wall time, status) and
@@ -72,6 +72,7 @@ fn main() {
     let mut out = PathBuf::from("out/convergence");
     let mut cost = true;
     let mut from_csv = false;
+    let mut png_size = (1500u32, 800u32);
     while let Some(a) = args.next() {
         let v = args.next().unwrap_or_default();
         match a.as_str() {
@@ -82,6 +83,10 @@ fn main() {
             "--out" => out = PathBuf::from(v),
             "--cost" => cost = v != "no",
             "--from-csv" => from_csv = v == "yes",
+            "--png" => {
+                let (w, h) = v.split_once('x').expect("--png WIDTHxHEIGHT");
+                png_size = (w.parse().expect("width"), h.parse().expect("height"));
+            }
             _ => panic!("unknown argument {a}"),
         }
     }
@@ -128,7 +133,7 @@ fn main() {
         let csv_path = out.join(format!("{}.csv", case.name));
         if from_csv {
             let text = std::fs::read_to_string(&csv_path).expect("the CSV of an earlier run");
-            draw_figure(case, &read_csv(&text), &out);
+            draw_figure(case, &read_csv(&text), &out, png_size);
             continue;
         }
         let mut results: Vec<(Formulation, Vec<Point>)> = Vec::new();
@@ -182,7 +187,7 @@ fn main() {
             }
         }
         std::fs::write(&csv_path, csv).expect("csv");
-        draw_figure(case, &results, &out);
+        draw_figure(case, &results, &out, png_size);
     }
     if cost && !from_csv {
         equal_accuracy_cost(mesh);
@@ -214,7 +219,12 @@ fn read_csv(text: &str) -> Vec<(Formulation, Vec<Point>)> {
 /// Six panels, a' above b', one curve per formulation. Panels whose values are all below 0.002
 /// (zero by theory) are drawn on the range +-0.01 as the paper does, instead of magnifying the
 /// round-off.
-fn draw_figure(case: &Case, results: &[(Formulation, Vec<Point>)], out: &std::path::Path) {
+fn draw_figure(
+    case: &Case,
+    results: &[(Formulation, Vec<Point>)],
+    out: &std::path::Path,
+    size: (u32, u32),
+) {
     {
         let j = case.forced.index() + 2;
         let names = ["sway", "heave", "roll"];
@@ -274,7 +284,7 @@ fn draw_figure(case: &Case, results: &[(Formulation, Vec<Point>)], out: &std::pa
             })
             .collect();
         let png = out.join(format!("{}.png", case.name));
-        if let Err(e) = draw(&png, 1500, 800, 3, &panels) {
+        if let Err(e) = draw(&png, size.0, size.1, 3, &panels) {
             eprintln!("{e}");
         }
     }
