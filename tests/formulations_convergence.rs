@@ -162,7 +162,11 @@ fn kang_breaks_down_with_roll_and_reports_it() {
             .expect_err("kang with roll blows up");
         println!("fig. {figure}: {e}");
         assert_eq!(e.kind(), ErrorKind::Numerical);
-        assert!(e.to_string().contains("blew up"), "{e}");
+        let m = e.to_string();
+        assert!(
+            (m.contains("blew up") || m.contains("blowing up")) && m.contains("solver.step"),
+            "{m}"
+        );
     }
     // The box in 1 degree of roll does not blow up but is off by far more than round-off.
     let c11 = case(11);
