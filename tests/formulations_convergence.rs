@@ -176,3 +176,47 @@ fn kang_breaks_down_with_roll_and_reports_it() {
     println!("box roll, a'24: kang {} bandyk {} ({dev:.2e})", k[0], b[0]);
     assert!(dev > 1e-4, "a'24 deviation {dev}");
 }
+
+#[test]
+fn cointe_and_tanizawa_on_offsets_use_the_smooth_curvature() {
+    // A circle R = 10 m given as a 96-sided polygon: no corners, the curvature is the smooth
+    // estimate between the vertices.
+    let dir = std::env::temp_dir().join(format!("accpot-formulations-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let path = dir.join("circle.txt");
+    let mut text = String::from("symmetric\n");
+    for k in 0..=48 {
+        let a = -std::f64::consts::FRAC_PI_2 + std::f64::consts::PI * k as f64 / 48.0;
+        text.push_str(&format!(
+            "{:.9} {:.9}\n",
+            10.0 * a.cos().abs(),
+            10.0 * a.sin()
+        ));
+    }
+    std::fs::write(&path, text).unwrap();
+    let c = case(7);
+    let coeffs = |f: Formulation| {
+        let mut cfg = c.config(f, TEST_MESH);
+        cfg.section.shape = SectionShape::Offsets;
+        cfg.section.offsets_file = Some(path.clone());
+        coefficients(
+            &accpot::analysis::forced_coefficients(&cfg, c.forced, cases::PERIODS, 20)
+                .unwrap_or_else(|e| panic!("{}: {e}", f.name())),
+        )
+    };
+    let b = coeffs(Formulation::Bandyk);
+    println!("offsets circle, bandyk NT = 20: {b:.5?}");
+    for f in [Formulation::Cointe, Formulation::Tanizawa, Formulation::Wu] {
+        let x = coeffs(f);
+        for k in 0..6 {
+            assert!(
+                (x[k] - b[k]).abs() < 1e-9 * b[k].abs().max(1e-3),
+                "{}: coefficient {k} {} against {}",
+                f.name(),
+                x[k],
+                b[k]
+            );
+        }
+    }
+    let _ = std::fs::remove_dir_all(&dir);
+}
