@@ -12,7 +12,7 @@ root=$PWD
 if [ ! -x .venv/bin/python ]; then
     python3 -m venv .venv
 fi
-# Pinned: versions these tests were written against (see ../shared/notes/fmi.md for why).
+# Pinned: versions these tests were written against.
 .venv/bin/pip install --quiet --disable-pip-version-check \
     "fmpy==0.3.32" "fmu-manipulation-toolbox==2.0" "libcosimpy==0.0.6" "ecospy==0.7.2" \
     "tbb==2023.2.0" "pytest==9.2.0" "numpy==2.4.6" "matplotlib==3.11.2"
