@@ -138,3 +138,49 @@ fn bad_options_fail_with_a_message() {
         assert!(err.contains(needle), "{args:?}: {err}");
     }
 }
+
+#[test]
+fn simulate_a_free_body_pushed_by_a_constant_force() {
+    // A circle in unbounded fluid, free in sway, pushed from rest: a = F / (m + rho pi R^2).
+    let m = 0.01 * 1025.0 * std::f64::consts::PI * 100.0;
+    let (code, out, err) = accpot(&[
+        "simulate",
+        "--section",
+        "circle",
+        "--radius",
+        "10",
+        "--no-free-surface",
+        "--free",
+        "sway",
+        "--mass",
+        &m.to_string(),
+        "--external",
+        "sway=1e5",
+        "--duration",
+        "1",
+        "--step",
+        "0.05",
+    ]);
+    assert_eq!(code, 0, "{err}");
+    let mut lines = out.lines();
+    let header: Vec<&str> = lines.next().unwrap().split(',').collect();
+    let col = header
+        .iter()
+        .position(|h| *h == "body.sway.acceleration")
+        .unwrap();
+    let last: Vec<f64> = lines
+        .last()
+        .unwrap()
+        .split(',')
+        .map(|v| v.parse().unwrap())
+        .collect();
+    let expected = 1e5 / (m + 1025.0 * std::f64::consts::PI * 100.0);
+    assert!(
+        (last[col] / expected - 1.0).abs() < 2e-4,
+        "{} vs {expected}",
+        last[col]
+    );
+    let (code, _, err) = accpot(&["simulate", "--free", "yaw"]);
+    assert_ne!(code, 0);
+    assert!(err.contains("yaw"), "{err}");
+}

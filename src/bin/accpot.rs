@@ -18,8 +18,9 @@ USAGE:
       DIR/demo.json and the plot DIR/demo.png (DIR defaults to out/).
   accpot coefficients SECTION MOTION [MESH] [--json]
       Added mass and damping of the forced column from a forced-motion run.
-  accpot simulate SECTION MOTION [MESH] [--duration S] [--step DT] [--output FILE.csv]
-      Time series (motions, every force part, M*, wave probes) as CSV (stdout by default).
+  accpot simulate SECTION MOTION [MESH] [BODY] [--duration S] [--step DT] [--output FILE.csv]
+      Time series (motions, every force part, M*, wave probes) as CSV (stdout by default);
+      columns named like the FMU's outputs (time, body.heave.position, force.heave.total, ...).
   accpot bench [--json]
       Cost of a time step by stage at the paper's resolution and over 50 to 800 body panels.
 
@@ -29,6 +30,9 @@ MOTION:   --dof sway|heave|roll --amplitude A (m, or rad for roll) --sigma S (ra
           [--phase P] [--motion DOF=AMPLITUDE@SIGMA] (another harmonic motion, repeatable)
           [--steps-per-period NT] (default 50) [--periods P] (default 7; the last 3 are analysed)
           [--ramp-time S] (default two periods of the slowest motion)
+BODY:     [--free DOF] (repeatable) [--initial DOF=VALUE] [--initial-velocity DOF=VALUE]
+          [--mass KG_PER_M] [--inertia KG_M2_PER_M] [--cog-y Y] [--cog-z Z]
+          [--external DOF=VALUE] (a constant external force or moment on a free body)
 MESH:     [--body-panels N] [--fs-nodes-per-wavelength N] [--fs-wavelengths L]
           [--beach-wavelengths L] [--desingularisation F] [--fs-refinement F]
           [--formulation bandyk|wu|kang|tanizawa|cointe|backward-difference]
@@ -38,6 +42,7 @@ Units are SI; forces are per unit length; conventions in docs/conventions.md.
 
 struct Options {
     config: Config,
+    external: [f64; 3],
     dof: Option<Dof>,
     steps_per_period: usize,
     periods: usize,
@@ -74,6 +79,7 @@ fn count(flag: &str, v: Option<&String>) -> Result<usize> {
 fn parse(args: &[String]) -> Result<Options> {
     let mut o = Options {
         config: Config::default(),
+        external: [0.0; 3],
         dof: None,
         steps_per_period: 50,
         periods: 7,
@@ -167,6 +173,40 @@ fn parse(args: &[String]) -> Result<Options> {
                     bad(format!("option --formulation: `{v}` is not one of bandyk, wu, kang, tanizawa, cointe, backward-difference"))
                 })?;
             }
+            "--free" => {
+                let v = it
+                    .next()
+                    .ok_or_else(|| bad("option --free needs a degree of freedom"))?;
+                let d = Dof::parse(v).ok_or_else(|| {
+                    bad(format!(
+                        "option --free: `{v}` is not one of sway, heave, roll"
+                    ))
+                })?;
+                c.motion[d.index()].mode = MotionMode::Free;
+            }
+            "--initial" | "--initial-velocity" | "--external" => {
+                let v = it
+                    .next()
+                    .ok_or_else(|| bad(format!("option {a} needs DOF=VALUE")))?;
+                let (d, x) = v
+                    .split_once('=')
+                    .and_then(|(d, x)| Some((Dof::parse(d)?, x.parse::<f64>().ok()?)))
+                    .filter(|(_, x)| x.is_finite())
+                    .ok_or_else(|| {
+                        bad(format!(
+                            "option {a}: `{v}` is not DOF=VALUE, e.g. heave=0.2"
+                        ))
+                    })?;
+                match a.as_str() {
+                    "--initial" => c.motion[d.index()].initial_position = x,
+                    "--initial-velocity" => c.motion[d.index()].initial_velocity = x,
+                    _ => o.external[d.index()] = x,
+                }
+            }
+            "--mass" => c.body.mass = number(a, it.next())?,
+            "--inertia" => c.body.inertia = number(a, it.next())?,
+            "--cog-y" => c.body.cog_y = number(a, it.next())?,
+            "--cog-z" => c.body.cog_z = number(a, it.next())?,
             "--json" => o.json = true,
             "--duration" => o.duration = Some(number(a, it.next())?),
             "--step" => o.step = Some(number(a, it.next())?),
@@ -286,6 +326,11 @@ fn simulate(o: &Options) -> Result<String> {
         return Err(bad("--duration must be positive"));
     }
     let mut sim = Simulation::new(cfg)?;
+    if o.external != [0.0; 3] {
+        let mut inputs = *sim.inputs();
+        inputs.external = o.external;
+        sim.set_inputs(inputs)?;
+    }
     let n = (duration / dt).round().max(1.0) as usize;
     let mut series = vec![sim.outputs().clone()];
     for k in 1..=n {
