@@ -2,58 +2,16 @@
 //! phi_t (eq. 18) against the analytic solution, the solved phi_t, and the added mass.
 #![allow(clippy::needless_range_loop)]
 
-use accpot::body::{
-    BodyFlow, Kinematics, acceleration_neumann, memory_neumann_bandyk, phi_neumann,
-};
+use accpot::body::{BodyFlow, acceleration_neumann, memory_neumann_bandyk, phi_neumann};
 use accpot::bvp::{Bvp, FreeSurfaceBlock};
-use accpot::geometry::{FreeSurfaceGrid, Pose, Section, WettedSurface};
+use accpot::geometry::{FreeSurfaceGrid, WettedSurface};
 use accpot::math::{Real, Vec2};
 use accpot::{Config, MotionMode, Simulation};
 use std::f64::consts::PI;
 
-const R: Real = 10.0;
-
-/// Normalised RMS error of eqs. (41)-(42).
-fn nrms(x: &[Real], exact: &[Real]) -> Real {
-    let n = x.len() as Real;
-    let e = (x
-        .iter()
-        .zip(exact)
-        .map(|(a, b)| (a - b).powi(2))
-        .sum::<Real>()
-        / n)
-        .sqrt();
-    let (lo, hi) = exact
-        .iter()
-        .fold((Real::INFINITY, Real::NEG_INFINITY), |(l, h), v| {
-            (l.min(*v), h.max(*v))
-        });
-    e / (hi - lo)
-}
-
-fn circle(n: usize) -> WettedSurface {
-    let s = Section::circle(R, 0.0);
-    let pose = Pose {
-        origin: Vec2::zeros(),
-        angle: 0.0,
-    };
-    let plan = WettedSurface::plan(&s, &pose, false, n).unwrap();
-    WettedSurface::build(&s, &pose, false, &plan, n).unwrap()
-}
-
-/// Sway with V = cos t, and optionally a rotation Omega = dOmega/dt = 1 (which does not disturb
-/// the flow about a circle).
-fn kinematics(t: Real, rotation: bool) -> Kinematics {
-    let w = if rotation { 1.0 } else { 0.0 };
-    Kinematics {
-        origin: Vec2::zeros(),
-        angle: 0.0,
-        u: Vec2::new(t.cos(), 0.0),
-        omega: w,
-        udot: Vec2::new(-t.sin(), 0.0),
-        omegadot: w,
-    }
-}
+#[path = "support/circle_table.rs"]
+mod table;
+use table::{R, circle, kinematics, nrms};
 
 fn theta(p: Vec2) -> Real {
     p.y.atan2(p.x)
