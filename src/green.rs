@@ -133,27 +133,22 @@ where
     }
 }
 
+/// Two quadrature sums accumulated together.
 #[derive(Clone, Copy, Default)]
-struct Pair(Real, Real);
-impl std::ops::AddAssign for Pair {
+struct Sum2<A, B>(A, B);
+impl<A: std::ops::AddAssign, B: std::ops::AddAssign> std::ops::AddAssign for Sum2<A, B> {
     fn add_assign(&mut self, o: Self) {
         self.0 += o.0;
         self.1 += o.1;
     }
 }
-#[derive(Clone, Copy, Default)]
-struct Pair2(Vec2, Vec2);
-impl std::ops::AddAssign for Pair2 {
-    fn add_assign(&mut self, o: Self) {
-        self.0 += o.0;
-        self.1 += o.1;
-    }
-}
+type Pair = Sum2<Real, Real>;
+type Pair2 = Sum2<Vec2, Vec2>;
 
 fn kernel(x: Vec2, q: Vec2, nq: Vec2, w: Real) -> Pair {
     let d = q - x;
     let r2 = d.norm_squared();
-    Pair(0.5 * INV_2PI * r2.ln() * w, INV_2PI * d.dot(&nq) / r2 * w)
+    Sum2(0.5 * INV_2PI * r2.ln() * w, INV_2PI * d.dot(&nq) / r2 * w)
 }
 
 fn kernel_gradient(x: Vec2, q: Vec2, nq: Vec2, w: Real) -> Pair2 {
@@ -161,7 +156,7 @@ fn kernel_gradient(x: Vec2, q: Vec2, nq: Vec2, w: Real) -> Pair2 {
     let r2 = d.norm_squared();
     let gs = -d / r2 * (INV_2PI * w);
     let gd = (-nq / r2 + d * (2.0 * d.dot(&nq) / (r2 * r2))) * (INV_2PI * w);
-    Pair2(gs, gd)
+    Sum2(gs, gd)
 }
 
 /// S and D of `panel` at `x`; `self_panel` when `x` is the panel's own collocation point.
@@ -222,6 +217,57 @@ pub fn influence_gradient(x: Vec2, panel: &Panel) -> InfluenceGradient {
             let f = |q, nq, w| kernel_gradient(x, q, nq, w);
             arc_adaptive(x, centre, radius, phi0, phi1, 0, &f, &mut acc);
             InfluenceGradient { s: acc.0, d: acc.1 }
+        }
+    }
+}
+
+/// dS/dn_x of a panel at its own midpoint, the limit from the fluid side (n into the body):
+/// the jump -1/2 plus the principal value (zero on a straight panel).
+pub fn self_normal_derivative(panel: &Panel) -> Real {
+    match panel.shape {
+        PanelShape::Straight => -0.5,
+        PanelShape::Arc {
+            centre,
+            radius,
+            phi0,
+            phi1,
+        } => {
+            let g = rule(16);
+            let len = radius * (phi1 - phi0);
+            let x = panel.mid;
+            let mut pv = 0.0;
+            for (&gx, &gw) in g.x.iter().zip(&g.w) {
+                let phi = phi0 + (phi1 - phi0) * gx;
+                let q = centre + Vec2::new(phi.cos(), phi.sin()) * radius;
+                let d = x - q;
+                pv += d.dot(&panel.n) / d.norm_squared() * gw * len;
+            }
+            -0.5 + INV_2PI * pv
+        }
+    }
+}
+
+/// S and grad S of `panel` at `x` (x not on the panel) in one pass.
+pub fn single_layer(x: Vec2, panel: &Panel) -> (Real, Vec2) {
+    match panel.shape {
+        PanelShape::Straight => (
+            straight(x, panel.a, panel.b, false).s,
+            straight_gradient(x, panel.a, panel.b).s,
+        ),
+        PanelShape::Arc {
+            centre,
+            radius,
+            phi0,
+            phi1,
+        } => {
+            let mut acc = Sum2::<Real, Vec2>::default();
+            let f = |q: Vec2, _nq: Vec2, w: Real| {
+                let d = q - x;
+                let r2 = d.norm_squared();
+                Sum2(0.5 * INV_2PI * r2.ln() * w, -d * (INV_2PI * w / r2))
+            };
+            arc_adaptive(x, centre, radius, phi0, phi1, 0, &f, &mut acc);
+            (acc.0, acc.1)
         }
     }
 }
@@ -292,65 +338,5 @@ mod tests {
             let sum: Real = w.panels.iter().map(|p| influence(far, p, false).d).sum();
             assert!(sum.abs() < 1e-12, "{sum}");
         }
-    }
-}
-
-/// dS/dn_x of a panel at its own midpoint, the limit from the fluid side (n into the body):
-/// the jump -1/2 plus the principal value (zero on a straight panel).
-pub fn self_normal_derivative(panel: &Panel) -> Real {
-    match panel.shape {
-        PanelShape::Straight => -0.5,
-        PanelShape::Arc {
-            centre,
-            radius,
-            phi0,
-            phi1,
-        } => {
-            let g = rule(16);
-            let len = radius * (phi1 - phi0);
-            let x = panel.mid;
-            let mut pv = 0.0;
-            for (&gx, &gw) in g.x.iter().zip(&g.w) {
-                let phi = phi0 + (phi1 - phi0) * gx;
-                let q = centre + Vec2::new(phi.cos(), phi.sin()) * radius;
-                let d = x - q;
-                pv += d.dot(&panel.n) / d.norm_squared() * gw * len;
-            }
-            -0.5 + INV_2PI * pv
-        }
-    }
-}
-
-/// S and grad S of `panel` at `x` (x not on the panel) in one pass.
-pub fn single_layer(x: Vec2, panel: &Panel) -> (Real, Vec2) {
-    match panel.shape {
-        PanelShape::Straight => (
-            straight(x, panel.a, panel.b, false).s,
-            straight_gradient(x, panel.a, panel.b).s,
-        ),
-        PanelShape::Arc {
-            centre,
-            radius,
-            phi0,
-            phi1,
-        } => {
-            let mut acc = SingleLayer::default();
-            let f = |q: Vec2, _nq: Vec2, w: Real| {
-                let d = q - x;
-                let r2 = d.norm_squared();
-                SingleLayer(0.5 * INV_2PI * r2.ln() * w, -d * (INV_2PI * w / r2))
-            };
-            arc_adaptive(x, centre, radius, phi0, phi1, 0, &f, &mut acc);
-            (acc.0, acc.1)
-        }
-    }
-}
-
-#[derive(Clone, Copy, Default)]
-struct SingleLayer(Real, Vec2);
-impl std::ops::AddAssign for SingleLayer {
-    fn add_assign(&mut self, o: Self) {
-        self.0 += o.0;
-        self.1 += o.1;
     }
 }
