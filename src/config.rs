@@ -205,6 +205,11 @@ pub struct MeshParams {
     /// `mesh.beach_wavelengths`: length of the stretched, damped outer free surface (the beach)
     /// on each side, in wavelengths of the longest wave; default 4; range \[0.5, 100].
     pub beach_wavelengths: f64,
+    /// `mesh.far_field_wavelengths`: length of the coarse, fully damped far field beyond the
+    /// beach on each side (spacing growing by 1.2 per node, so it costs a few nodes), in
+    /// wavelengths of the longest wave; it carries the body's non-radiating near field, which
+    /// decays only algebraically; default 32; range \[0, 1000].
+    pub far_field_wavelengths: f64,
     /// `mesh.beach_growth`: ratio of successive node spacings in the beach; default 1.08;
     /// range \[1, 1.5].
     pub beach_growth: f64,
@@ -343,6 +348,7 @@ impl Default for Config {
                 fs_nodes_per_wavelength: 25.0,
                 fs_wavelengths: 4.0,
                 beach_wavelengths: 4.0,
+                far_field_wavelengths: 32.0,
                 beach_growth: 1.08,
                 beach_strength: 1.0,
                 desingularisation: 3.0,
@@ -433,6 +439,13 @@ impl Config {
             m.beach_wavelengths,
             0.5,
             100.0,
+            false,
+        )?;
+        check_range(
+            "mesh.far_field_wavelengths",
+            m.far_field_wavelengths,
+            0.0,
+            1000.0,
             false,
         )?;
         check_range("mesh.beach_growth", m.beach_growth, 1.0, 1.5, false)?;

@@ -276,6 +276,10 @@ impl RigidBody {
 /// the imaginary axis is 2.07; the check keeps a margin.
 const STABILITY_LIMIT: Real = 1.9;
 
+/// Free-surface grids up to this many nodes have their spectrum checked at initialisation (a
+/// dense eigenvalue problem: about 30 ms at 300 nodes, 1 s at 750).
+const SPECTRUM_CHECK_NODES: usize = 1000;
+
 fn deep_water_wavelength(g: Real, sigma: Real) -> Real {
     2.0 * std::f64::consts::PI * g / (sigma * sigma)
 }
@@ -362,8 +366,67 @@ impl Simulation {
                     ),
                 ));
             }
+            if s.fs.len() <= SPECTRUM_CHECK_NODES {
+                s.check_free_surface_spectrum()?;
+            }
         }
         Ok(s)
+    }
+
+    /// Reject a free-surface discretisation that has growing modes. The scheme
+    /// `zeta_tt = -g D zeta` (D the discrete Dirichlet-to-Neumann map) is neutrally stable only
+    /// when every eigenvalue of D is real and non-negative; desingularisation heights above about
+    /// 3.5 local spacings give complex pairs, and such a run blows up after tens of periods.
+    fn check_free_surface_spectrum(&self) -> Result<()> {
+        let ev = self.free_surface_spectrum()?;
+        let scale = ev.iter().map(|z| z.0.hypot(z.1)).fold(0.0, Real::max);
+        if let Some(z) = ev
+            .iter()
+            .find(|z| z.1.abs() > 1e-6 * scale || z.0 < -1e-8 * scale)
+        {
+            return Err(Error::parameter(
+                "mesh.desingularisation",
+                self.config.mesh.desingularisation,
+                &format!(
+                    "the discretised free surface has a growing mode (eigenvalue {:.4} {:+.4}i of its Dirichlet-to-Neumann map, which must be real and positive), so the run would blow up: lower mesh.desingularisation (3 or less is stable on the default grids) or change mesh.fs_refinement",
+                    z.0, z.1
+                ),
+            ));
+        }
+        Ok(())
+    }
+
+    /// Eigenvalues (re, im) of the discrete Dirichlet-to-Neumann map of the free surface with
+    /// the body at its current pose: `phi_z` at the nodes due to `phi` given at the nodes (body
+    /// condition homogeneous). `g lambda` are the squared frequencies of the free-surface modes.
+    /// An empty list without a free surface.
+    pub fn free_surface_spectrum(&self) -> Result<Vec<(Real, Real)>> {
+        let geo = self
+            .geometry
+            .as_ref()
+            .ok_or_else(|| Error::numerical("no geometry at the current time"))?;
+        let nf = geo.fs.len();
+        let zero = vec![0.0; geo.wetted.len()];
+        let units: Vec<Vec<Real>> = (0..nf)
+            .map(|k| {
+                let mut e = vec![0.0; nf];
+                e[k] = 1.0;
+                e
+            })
+            .collect();
+        let neumann: Vec<&[Real]> = vec![&zero; nf];
+        let dirichlet: Vec<Option<&[Real]>> = units.iter().map(|e| Some(e.as_slice())).collect();
+        let sols = geo.bvp.solve(&neumann, &dirichlet)?;
+        let mut d = nalgebra::DMatrix::<Real>::zeros(nf, nf);
+        for (k, sol) in sols.iter().enumerate() {
+            for (i, v) in geo.bvp.dz_free_surface(sol, &geo.block).iter().enumerate() {
+                d[(i, k)] = *v;
+            }
+        }
+        Ok(d.complex_eigenvalues()
+            .iter()
+            .map(|z| (z.re, z.im))
+            .collect())
     }
 
     fn grid(config: &Config, section: &Section, w: &WettedSurface) -> Result<FreeSurfaceGrid> {
@@ -417,6 +480,7 @@ impl Simulation {
             first,
             inner: m.fs_wavelengths * l_long,
             beach: m.beach_wavelengths * l_long,
+            far: m.far_field_wavelengths * l_long,
             growth: m.beach_growth,
             nu_max: m.beach_strength * long,
             desing: m.desingularisation,

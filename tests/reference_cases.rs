@@ -59,12 +59,12 @@ fn check(name: &str, c: &Coefficients, j: usize, small_damping: &[usize]) {
             "{name} a{i}{j} = {a} vs {a_ref}"
         );
         if small_damping.contains(&i) {
-            // The box's heave damping (b'33 = 0.0027, 150 times below its sway damping) comes
-            // out 5-8% high and moves by several per cent with the domain length and the run
-            // length (wave reflections and slow transients of a nearly non-radiating motion):
-            // it is held to 10% here, short of the 3% target.
+            // The box's heave damping (b'33 = 0.0027: its out-of-phase force is 1/650 of the
+            // in-phase one) comes out 5.7% high at the default mesh, and converges slowly with
+            // the near-body free-surface and body resolution (docs/method.md): it is held to 7%
+            // here, short of the 3% target.
             assert!(
-                (b / b_ref - 1.0).abs() < 0.10,
+                (b / b_ref - 1.0).abs() < 0.07,
                 "{name} b{i}{j} = {b} vs {b_ref}"
             );
         } else {

@@ -34,7 +34,9 @@ BODY:     [--free DOF] (repeatable) [--initial DOF=VALUE] [--initial-velocity DO
           [--mass KG_PER_M] [--inertia KG_M2_PER_M] [--cog-y Y] [--cog-z Z]
           [--external DOF=VALUE] (a constant external force or moment on a free body)
 MESH:     [--body-panels N] [--fs-nodes-per-wavelength N] [--fs-wavelengths L]
-          [--beach-wavelengths L] [--desingularisation F] [--fs-refinement F]
+          [--beach-wavelengths L] [--beach-growth R] [--beach-strength S]
+          [--far-field-wavelengths L]
+          [--desingularisation F] [--fs-refinement F]
           [--formulation bandyk|wu|kang|tanizawa|cointe|backward-difference]
 
 Units are SI; forces are per unit length; conventions in docs/conventions.md.
@@ -163,6 +165,9 @@ fn parse(args: &[String]) -> Result<Options> {
             "--fs-nodes-per-wavelength" => c.mesh.fs_nodes_per_wavelength = number(a, it.next())?,
             "--fs-wavelengths" => c.mesh.fs_wavelengths = number(a, it.next())?,
             "--beach-wavelengths" => c.mesh.beach_wavelengths = number(a, it.next())?,
+            "--far-field-wavelengths" => c.mesh.far_field_wavelengths = number(a, it.next())?,
+            "--beach-growth" => c.mesh.beach_growth = number(a, it.next())?,
+            "--beach-strength" => c.mesh.beach_strength = number(a, it.next())?,
             "--desingularisation" => c.mesh.desingularisation = number(a, it.next())?,
             "--fs-refinement" => c.mesh.fs_refinement = number(a, it.next())?,
             "--formulation" => {

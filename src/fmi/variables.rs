@@ -202,6 +202,7 @@ pub enum Param {
     FsNodesPerWavelength,
     FsWavelengths,
     BeachWavelengths,
+    FarFieldWavelengths,
     BeachGrowth,
     BeachStrength,
     Desingularisation,
@@ -257,6 +258,7 @@ impl Param {
             Param::FsNodesPerWavelength => R(c.mesh.fs_nodes_per_wavelength),
             Param::FsWavelengths => R(c.mesh.fs_wavelengths),
             Param::BeachWavelengths => R(c.mesh.beach_wavelengths),
+            Param::FarFieldWavelengths => R(c.mesh.far_field_wavelengths),
             Param::BeachGrowth => R(c.mesh.beach_growth),
             Param::BeachStrength => R(c.mesh.beach_strength),
             Param::Desingularisation => R(c.mesh.desingularisation),
@@ -344,6 +346,7 @@ impl Param {
             Param::FsNodesPerWavelength => c.mesh.fs_nodes_per_wavelength = real(&v)?,
             Param::FsWavelengths => c.mesh.fs_wavelengths = real(&v)?,
             Param::BeachWavelengths => c.mesh.beach_wavelengths = real(&v)?,
+            Param::FarFieldWavelengths => c.mesh.far_field_wavelengths = real(&v)?,
             Param::BeachGrowth => c.mesh.beach_growth = real(&v)?,
             Param::BeachStrength => c.mesh.beach_strength = real(&v)?,
             Param::Desingularisation => c.mesh.desingularisation = real(&v)?,
@@ -899,6 +902,15 @@ fn build() -> Table {
             Param::Probe(k),
         );
     }
+    // Parameters added after the first release go last, so that earlier value references stay.
+    b.param(
+        "mesh.far_field_wavelengths",
+        Real,
+        None,
+        (0.0, 1000.0),
+        "Length of the coarse, fully damped far field beyond the beach, in longest wavelengths",
+        Param::FarFieldWavelengths,
+    );
 
     let none = (None, None);
     for d in Dof::ALL {

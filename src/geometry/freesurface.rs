@@ -4,9 +4,13 @@
 //! On each side of the body: uniform spacing `dx` out to `fs_wavelengths` wavelengths, then a
 //! beach of `beach_wavelengths` wavelengths whose spacing grows geometrically by `beach_growth`
 //! per node and whose damping rate rises smoothly from 0 to `beach_strength * sigma` (a cosine
-//! ramp). Next to the body the spacing is refined to `near` and grows by 1.2 per node up to
-//! `dx`; the first node sits `first` from the waterline at rest (clear of the body's horizontal
-//! excursion). Each source sits
+//! ramp). Beyond the beach a coarse far field of `far` metres, its spacing growing by
+//! [`FAR_GROWTH`] per node and fully damped, carries the non-radiating near field of the body's
+//! flow (which decays only algebraically in deep water) far from the body for a few nodes; cut
+//! off at the beach instead, the truncation shifts the small radiation damping of a deep box in
+//! heave by about 2% of its value. Next to the body the spacing is refined to `near` and grows by
+//! 1.2 per node up to `dx`; the first node sits `first` from the waterline at rest (clear of the
+//! body's horizontal excursion). Each source sits
 //! `desingularisation * (local spacing)` above its node (Cao, Schultz & Beck 1991).
 
 use crate::math::Real;
@@ -22,6 +26,8 @@ pub struct GridSpec {
     pub beach: Real,
     /// Spacing growth ratio in the beach.
     pub growth: Real,
+    /// Length of the damped, coarse far field beyond the beach on each side \[m].
+    pub far: Real,
     /// Peak damping rate \[1/s].
     pub nu_max: Real,
     /// Source height over local spacing.
@@ -36,6 +42,9 @@ pub struct GridSpec {
 
 /// Growth ratio of the spacing from the body's fine spacing to the uniform one.
 pub const NEAR_GROWTH: Real = 1.2;
+
+/// Growth ratio of the spacing in the far field beyond the beach.
+pub const FAR_GROWTH: Real = 1.2;
 
 /// Free-surface nodes, sorted by y.
 #[derive(Debug, Clone, PartialEq)]
@@ -87,6 +96,14 @@ impl FreeSurfaceGrid {
             d.push(x);
             h.push(dx);
             dx *= spec.growth;
+            x += dx;
+        }
+        // The far field: fully damped (the beach's peak rate), coarse.
+        let end = x;
+        while x < end + spec.far {
+            d.push(x);
+            h.push(dx);
+            dx *= FAR_GROWTH;
             x += dx;
         }
         let nu_of = |dist: Real| {
@@ -242,6 +259,7 @@ mod tests {
             dx: 1.0,
             inner: 20.0,
             beach: 20.0,
+            far: 0.0,
             growth: 1.1,
             nu_max: 1.0,
             desing: 1.0,
