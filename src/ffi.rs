@@ -23,7 +23,20 @@ fn null(what: &str) -> Error {
     )
 }
 
-/// A slice over a C array of `n` elements; `p` may be NULL only when `n` is 0.
+/// An array of `n` elements of `T` that no process can hold (more than `isize::MAX` bytes) is
+/// refused before a slice over it is formed.
+fn check_len<T>(n: usize, what: &str) -> Result<()> {
+    if n > isize::MAX as usize / std::mem::size_of::<T>().max(1) {
+        return Err(Error::new(
+            ErrorKind::InvalidInput,
+            format!("argument `{what}`: a length of {n} elements is impossible"),
+        ));
+    }
+    Ok(())
+}
+
+/// A slice over a C array of `n` elements; `p` may be NULL only when `n` is 0, and `n` must be a
+/// possible length.
 ///
 /// # Safety
 /// When `p` is not NULL it must point to `n` valid, initialised elements that stay alive and
@@ -35,11 +48,13 @@ pub unsafe fn slice<'a, T>(p: *const T, n: usize, what: &str) -> Result<&'a [T]>
     if p.is_null() {
         return Err(null(what));
     }
+    check_len::<T>(n, what)?;
     // SAFETY: non-NULL and, by the caller's contract, valid for n elements.
     Ok(unsafe { std::slice::from_raw_parts(p, n) })
 }
 
-/// A mutable slice over a C array of `n` elements; `p` may be NULL only when `n` is 0.
+/// A mutable slice over a C array of `n` elements; `p` may be NULL only when `n` is 0, and `n`
+/// must be a possible length.
 ///
 /// # Safety
 /// When `p` is not NULL it must point to `n` writable elements, not otherwise accessed for `'a`.
@@ -50,6 +65,7 @@ pub unsafe fn slice_mut<'a, T>(p: *mut T, n: usize, what: &str) -> Result<&'a mu
     if p.is_null() {
         return Err(null(what));
     }
+    check_len::<T>(n, what)?;
     // SAFETY: non-NULL and, by the caller's contract, valid and exclusive for n elements.
     Ok(unsafe { std::slice::from_raw_parts_mut(p, n) })
 }
@@ -101,6 +117,16 @@ mod tests {
                 .message()
                 .contains("`v` is NULL")
         );
+    }
+
+    #[test]
+    fn impossible_lengths_are_errors() {
+        let x = [1.0f64; 2];
+        let e = unsafe { slice(x.as_ptr(), usize::MAX / 2, "v") }.unwrap_err();
+        assert!(e.message().contains("impossible"), "{e}");
+        let mut y = [0u8; 2];
+        assert!(unsafe { slice_mut(y.as_mut_ptr(), usize::MAX, "b") }.is_err());
+        assert_eq!(unsafe { slice(x.as_ptr(), 2, "v") }.unwrap(), &x);
     }
 
     #[test]
