@@ -303,7 +303,10 @@ pub unsafe extern "C" fn accpot_init(sim: *mut AccpotSim) -> AccpotStatus {
                     "accpot_init was already called".into(),
                 ));
             }
-            s.sim = Some(Simulation::new(s.config.clone())?);
+            s.sim = Some(
+                Simulation::new(s.config.clone())
+                    .map_err(|e| crate::ffi::initialization_context(e, &s.config))?,
+            );
             Ok(())
         })
     }

@@ -39,11 +39,18 @@ impl Error {
         }
     }
 
-    /// An invalid-parameter error that names the parameter, its value and the valid range.
+    /// An invalid-parameter error that names the parameter, its value and the valid range. A
+    /// number too long to read in decimal (1e300) is written in exponent form.
     pub fn parameter(name: &str, value: impl fmt::Display, valid: &str) -> Self {
+        let mut v = value.to_string();
+        if v.len() > 24
+            && let Ok(x) = v.parse::<f64>()
+        {
+            v = format!("{x:e}");
+        }
         Self::new(
             ErrorKind::InvalidParameter,
-            format!("parameter `{name}` = {value} is invalid: {valid}"),
+            format!("parameter `{name}` = {v} is invalid: {valid}"),
         )
     }
 
@@ -73,3 +80,23 @@ impl std::error::Error for Error {}
 
 /// Result alias used throughout the crate.
 pub type Result<T> = std::result::Result<T, Error>;
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn huge_values_are_written_in_exponent_form() {
+        let e = Error::parameter(
+            "fluid.density",
+            1e300,
+            "must be a finite number in (0, 100000]",
+        );
+        assert_eq!(
+            e.message(),
+            "parameter `fluid.density` = 1e300 is invalid: must be a finite number in (0, 100000]"
+        );
+        let e = Error::parameter("mesh.body_panels", 4001, "must be an integer in [16, 4000]");
+        assert!(e.message().contains("= 4001 is"), "{e}");
+    }
+}

@@ -1,6 +1,7 @@
 //! Small helpers shared by the C boundaries (`fmi`, `capi`): panic payloads, checked views of
 //! C arrays and strings.
 
+use crate::config::{Config, Dof};
 use crate::error::{Error, ErrorKind, Result};
 use std::any::Any;
 use std::ffi::{CStr, c_char};
@@ -14,6 +15,48 @@ pub fn panic_message(payload: &(dyn Any + Send)) -> String {
     } else {
         "unknown panic payload".to_string()
     }
+}
+
+/// Name the parameters behind a failure to build the simulation at t = 0, so that the host
+/// knows what to change: the offsets file for a rejected contour, the initial pose for a
+/// numerical failure.
+pub fn initialization_context(e: Error, c: &Config) -> Error {
+    if e.kind() == ErrorKind::Offsets && !e.message().contains("section.offsets_file") {
+        let file = c
+            .section
+            .offsets_file
+            .as_ref()
+            .map(|p| p.display().to_string())
+            .unwrap_or_default();
+        return Error::new(
+            ErrorKind::Offsets,
+            format!(
+                "parameter `section.offsets_file` = {file:?}: {}",
+                e.message()
+            ),
+        );
+    }
+    if e.kind() != ErrorKind::Numerical {
+        return e;
+    }
+    let pose: Vec<String> = Dof::ALL
+        .iter()
+        .map(|d| {
+            let x = c.motion[d.index()].initial_position;
+            let x = if x.abs() > 1e6 {
+                format!("{x:e}")
+            } else {
+                format!("{x}")
+            };
+            format!("motion.{}.initial_position = {x}", d.name())
+        })
+        .collect();
+    Error::numerical(format!(
+        "initialization failed with the body at its initial pose ({}, section.submergence = {}): {}; bring the initial pose back towards rest",
+        pose.join(", "),
+        c.section.submergence,
+        e.message()
+    ))
 }
 
 fn null(what: &str) -> Error {

@@ -394,7 +394,9 @@ impl Instance {
 
     fn ensure_sim(&mut self) -> Result<()> {
         if self.sim.is_none() || self.sim_stale {
-            let mut sim = Simulation::new(self.resolved_config()?)?;
+            let config = self.resolved_config()?;
+            let mut sim = Simulation::new(config.clone())
+                .map_err(|e| crate::ffi::initialization_context(e, &config))?;
             if self.inputs != Inputs::default() {
                 sim.set_inputs(self.inputs)?;
             }
