@@ -554,6 +554,19 @@ impl Instance {
                 self.time = end;
                 Ok(())
             }
+            Err(e) if e.kind() == ErrorKind::Numerical => {
+                self.mode = Mode::Error;
+                let mut m = format!(
+                    "{e}. The instance keeps its last good internal step; to go on, restore an FMU state saved before the failure (SetFMUstate)"
+                );
+                if e.message().contains("solver.step") {
+                    m.push_str(&format!(
+                        " and continue with a smaller communication step: the internal step is min(h, solver.step), {:.6} s here",
+                        self.config.solver.step.min(h)
+                    ));
+                }
+                Err(Error::numerical(m))
+            }
             Err(e) => {
                 self.mode = Mode::Error;
                 Err(e)
