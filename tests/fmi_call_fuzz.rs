@@ -1288,6 +1288,9 @@ impl<A: Api> Session<A> {
         if !legal && out.iter().any(|x| x.to_bits() != SENTINEL) {
             self.fail("a refused getter wrote into the caller's buffer");
         }
+        if legal && s == OK && out[..n].iter().any(|x| !x.is_finite()) {
+            self.fail("a getter returned a non-finite value");
+        }
         self.check(&Self::get_real_name(), s, expect(legal));
     }
 
@@ -1876,7 +1879,7 @@ impl<A: Api> Session<A> {
                 }
             }
             21 => {
-                if self.rng.chance(0.1) {
+                if self.rng.chance(0.3) {
                     self.op_panic()
                 } else {
                     self.op_null_instance()
