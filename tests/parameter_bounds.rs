@@ -142,12 +142,36 @@ fn short(x: f64) -> String {
     }
 }
 
+/// Whether `Config::validate` refuses a parameter at its declared bound `x` (an open bound,
+/// such as a radius that must be above 0), in the context the parameter is checked in.
+fn bound_is_open(v: &Variable, x: f64) -> bool {
+    use accpot::Config;
+    use accpot::fmi::variables::Binding;
+    let Binding::Param(p) = v.binding else {
+        return false;
+    };
+    let mut c = Config::default();
+    if matches!(v.name.as_str(), "section.beam" | "section.draft") {
+        c.section.shape = accpot::SectionShape::Box;
+    }
+    let value = match v.kind {
+        Kind::Integer => Value::Integer(x as i64),
+        _ => Value::Real(x),
+    };
+    p.set(&mut c, &v.name, value).unwrap();
+    c.validate().is_err()
+}
+
 /// The test values of a real parameter: bounds, just outside, and the usual suspects.
 fn real_values(v: &Variable) -> Vec<(f64, bool)> {
-    // (value, outside the declared range)
+    // (value, outside the valid range)
     let mut xs = Vec::new();
-    let outside =
-        |x: f64| !x.is_finite() || v.min.is_some_and(|m| x < m) || v.max.is_some_and(|m| x > m);
+    let open_min = v.min.is_some_and(|m| bound_is_open(v, m));
+    let outside = |x: f64| {
+        !x.is_finite()
+            || v.min.is_some_and(|m| x < m || (x == m && open_min))
+            || v.max.is_some_and(|m| x > m)
+    };
     for b in [v.min, v.max].into_iter().flatten() {
         xs.push(b);
     }
@@ -469,7 +493,7 @@ fn model_descriptions_declare_the_ranges() {
 /// The parameter table of `docs/fmu.md`, generated from the variable table.
 fn documented_table() -> String {
     let mut s = String::from(
-        "| parameter | type | unit | min | max | default |\n|---|---|---|---|---|---|\n",
+        "| parameter | type | unit | min | max | default | meaning |\n|---|---|---|---|---|---|---|\n",
     );
     for v in &Table::get().variables {
         if v.causality != Causality::Parameter {
@@ -482,7 +506,11 @@ fn documented_table() -> String {
             Kind::String => "String".to_string(),
             Kind::Enumeration(e) => e.type_name().to_string(),
         };
-        let b = |x: Option<f64>| x.map(|x| format!("{x}")).unwrap_or_else(|| "-".into());
+        let b = |x: Option<f64>| match x {
+            Some(x) if bound_is_open(v, x) => format!("> {x}"),
+            Some(x) => format!("{x}"),
+            None => "-".into(),
+        };
         let start = match v.start().unwrap() {
             Value::Real(x) => format!("{x}"),
             Value::Integer(i) => match v.kind {
@@ -494,11 +522,12 @@ fn documented_table() -> String {
             Value::String(x) => x,
         };
         s.push_str(&format!(
-            "| `{}` | {ty} | {} | {} | {} | {start} |\n",
+            "| `{}` | {ty} | {} | {} | {} | {start} | {} |\n",
             v.name,
             v.unit.map(|u| u.name).unwrap_or(""),
             b(v.min),
-            b(v.max)
+            b(v.max),
+            v.description.replace('|', "/")
         ));
     }
     s
