@@ -1,6 +1,7 @@
 //! Small helpers shared by the C boundaries (`fmi`, `capi`): panic payloads, checked views of
 //! C arrays and strings.
 
+use crate::config::{Config, Dof};
 use crate::error::{Error, ErrorKind, Result};
 use std::any::Any;
 use std::ffi::{CStr, c_char};
@@ -16,6 +17,48 @@ pub fn panic_message(payload: &(dyn Any + Send)) -> String {
     }
 }
 
+/// Name the parameters behind a failure to build the simulation at t = 0, so that the host
+/// knows what to change: the offsets file for a rejected contour, the initial pose for a
+/// numerical failure.
+pub fn initialization_context(e: Error, c: &Config) -> Error {
+    if e.kind() == ErrorKind::Offsets && !e.message().contains("section.offsets_file") {
+        let file = c
+            .section
+            .offsets_file
+            .as_ref()
+            .map(|p| p.display().to_string())
+            .unwrap_or_default();
+        return Error::new(
+            ErrorKind::Offsets,
+            format!(
+                "parameter `section.offsets_file` = {file:?}: {}",
+                e.message()
+            ),
+        );
+    }
+    if e.kind() != ErrorKind::Numerical {
+        return e;
+    }
+    let pose: Vec<String> = Dof::ALL
+        .iter()
+        .map(|d| {
+            let x = c.motion[d.index()].initial_position;
+            let x = if x.abs() > 1e6 {
+                format!("{x:e}")
+            } else {
+                format!("{x}")
+            };
+            format!("motion.{}.initial_position = {x}", d.name())
+        })
+        .collect();
+    Error::numerical(format!(
+        "initialization failed with the body at its initial pose ({}, section.submergence = {}): {}; bring the initial pose back towards rest",
+        pose.join(", "),
+        c.section.submergence,
+        e.message()
+    ))
+}
+
 fn null(what: &str) -> Error {
     Error::new(
         ErrorKind::InvalidInput,
@@ -23,7 +66,20 @@ fn null(what: &str) -> Error {
     )
 }
 
-/// A slice over a C array of `n` elements; `p` may be NULL only when `n` is 0.
+/// An array of `n` elements of `T` that no process can hold (more than `isize::MAX` bytes) is
+/// refused before a slice over it is formed.
+fn check_len<T>(n: usize, what: &str) -> Result<()> {
+    if n > isize::MAX as usize / std::mem::size_of::<T>().max(1) {
+        return Err(Error::new(
+            ErrorKind::InvalidInput,
+            format!("argument `{what}`: a length of {n} elements is impossible"),
+        ));
+    }
+    Ok(())
+}
+
+/// A slice over a C array of `n` elements; `p` may be NULL only when `n` is 0, and `n` must be a
+/// possible length.
 ///
 /// # Safety
 /// When `p` is not NULL it must point to `n` valid, initialised elements that stay alive and
@@ -35,11 +91,13 @@ pub unsafe fn slice<'a, T>(p: *const T, n: usize, what: &str) -> Result<&'a [T]>
     if p.is_null() {
         return Err(null(what));
     }
+    check_len::<T>(n, what)?;
     // SAFETY: non-NULL and, by the caller's contract, valid for n elements.
     Ok(unsafe { std::slice::from_raw_parts(p, n) })
 }
 
-/// A mutable slice over a C array of `n` elements; `p` may be NULL only when `n` is 0.
+/// A mutable slice over a C array of `n` elements; `p` may be NULL only when `n` is 0, and `n`
+/// must be a possible length.
 ///
 /// # Safety
 /// When `p` is not NULL it must point to `n` writable elements, not otherwise accessed for `'a`.
@@ -50,6 +108,7 @@ pub unsafe fn slice_mut<'a, T>(p: *mut T, n: usize, what: &str) -> Result<&'a mu
     if p.is_null() {
         return Err(null(what));
     }
+    check_len::<T>(n, what)?;
     // SAFETY: non-NULL and, by the caller's contract, valid and exclusive for n elements.
     Ok(unsafe { std::slice::from_raw_parts_mut(p, n) })
 }
@@ -101,6 +160,16 @@ mod tests {
                 .message()
                 .contains("`v` is NULL")
         );
+    }
+
+    #[test]
+    fn impossible_lengths_are_errors() {
+        let x = [1.0f64; 2];
+        let e = unsafe { slice(x.as_ptr(), usize::MAX / 2, "v") }.unwrap_err();
+        assert!(e.message().contains("impossible"), "{e}");
+        let mut y = [0u8; 2];
+        assert!(unsafe { slice_mut(y.as_mut_ptr(), usize::MAX, "b") }.is_err());
+        assert_eq!(unsafe { slice(x.as_ptr(), 2, "v") }.unwrap(), &x);
     }
 
     #[test]

@@ -394,7 +394,9 @@ impl Instance {
 
     fn ensure_sim(&mut self) -> Result<()> {
         if self.sim.is_none() || self.sim_stale {
-            let mut sim = Simulation::new(self.resolved_config()?)?;
+            let config = self.resolved_config()?;
+            let mut sim = Simulation::new(config.clone())
+                .map_err(|e| crate::ffi::initialization_context(e, &config))?;
             if self.inputs != Inputs::default() {
                 sim.set_inputs(self.inputs)?;
             }
@@ -551,6 +553,19 @@ impl Instance {
             Ok(()) => {
                 self.time = end;
                 Ok(())
+            }
+            Err(e) if e.kind() == ErrorKind::Numerical => {
+                self.mode = Mode::Error;
+                let mut m = format!(
+                    "{e}. The instance keeps its last good internal step; to go on, restore an FMU state saved before the failure (SetFMUstate)"
+                );
+                if e.message().contains("solver.step") {
+                    m.push_str(&format!(
+                        " and continue with a smaller communication step: the internal step is min(h, solver.step), {:.6} s here",
+                        self.config.solver.step.min(h)
+                    ));
+                }
+                Err(Error::numerical(m))
             }
             Err(e) => {
                 self.mode = Mode::Error;
