@@ -638,22 +638,29 @@ fn run_instance(radius: f64, steps: usize) -> Vec<u64> {
     bits(&f.outputs())
 }
 
+/// Threads of the concurrency checks (as many instances as a master's worker pool may run).
+const THREADS: usize = 16;
+
 #[test]
 fn instances_in_threads_equal_sequential_runs() {
-    let radii = [8.0, 9.0, 10.0];
+    let radii: Vec<f64> = (0..THREADS).map(|k| 8.0 + 0.25 * k as f64).collect();
     let sequential: Vec<_> = radii.iter().map(|&r| run_instance(r, 3)).collect();
-    let threads: Vec<_> = radii
-        .iter()
-        .map(|&r| std::thread::spawn(move || run_instance(r, 3)))
-        .collect();
-    let parallel: Vec<_> = threads.into_iter().map(|t| t.join().unwrap()).collect();
-    assert_eq!(parallel, sequential);
+    // Repeated, so that different interleavings of the 16 threads are met.
+    for _ in 0..3 {
+        let threads: Vec<_> = radii
+            .iter()
+            .map(|&r| std::thread::spawn(move || run_instance(r, 3)))
+            .collect();
+        let parallel: Vec<_> = threads.into_iter().map(|t| t.join().unwrap()).collect();
+        assert_eq!(parallel, sequential);
+    }
 }
 
 #[test]
 fn one_instance_driven_from_different_threads_in_turn() {
+    let steps = THREADS;
     let mut f = Fmu::init(&[], &[]);
-    for k in 0..3 {
+    for k in 0..steps {
         f = std::thread::spawn(move || {
             assert_eq!(
                 unsafe { fmi2DoStep(f.c, k as f64 * H, H, fmi2True) },
@@ -665,7 +672,7 @@ fn one_instance_driven_from_different_threads_in_turn() {
         .unwrap();
     }
     let mut sim = Simulation::new(Config::default()).unwrap();
-    for k in 0..3 {
+    for k in 0..steps {
         sim.step_to(k as f64 * H + H).unwrap();
     }
     assert_eq!(bits(&f.outputs()), bits(&library_outputs(&sim)));

@@ -21,7 +21,7 @@ def run(version, unzipdir, radius, names, name):
 def test_instances_in_threads_equal_sequential_runs(unzipped, md2):
     names = output_names(md2)
     for version in (2, 3):
-        radii = [8.0, 9.0, 10.0, 11.0]
+        radii = [8.0 + 0.25 * k for k in range(16)]
         sequential = [run(version, unzipped[version], r, names, f"s{k}") for k, r in enumerate(radii)]
         results = [None] * len(radii)
 
