@@ -1,5 +1,6 @@
 //! Soak run: the forced semicircle (the default case) for many steps; reports the drift of the
-//! periodic steady state (force amplitude of the last period against period 5), the resident
+//! periodic steady state (force amplitude of the last period against period 5, and the amplitude
+//! at periods 5, 10, 20, 50, ... to tell the start-up transient from a drift), the resident
 //! memory and the step time at the start and the end.
 //!
 //!     cargo run --release --example soak [-- STEPS]     (default 100000, about 10 minutes)
@@ -38,6 +39,7 @@ fn main() {
     };
     let mut period_forces = Vec::new();
     let mut amp5 = 0.0;
+    let mut history = Vec::new();
     let mut last_amp = 0.0;
     let rss0 = rss();
     let mut t_first = 0.0;
@@ -47,8 +49,12 @@ fn main() {
         period_forces.push(sim.outputs().force_total[1]);
         if k % per_period == 0 {
             let a = amp(&period_forces);
-            if k / per_period == 5 {
+            let p = k / per_period;
+            if p == 5 {
                 amp5 = a;
+            }
+            if [5, 10, 20, 50, 100, 200, 500, 1000, 2000, 5000].contains(&p) {
+                history.push((p, a));
             }
             last_amp = a;
             period_forces.clear();
@@ -66,6 +72,14 @@ fn main() {
         steps as f64 / per_period as f64,
         last_amp / amp5 - 1.0
     );
+    let n = steps / per_period;
+    for (p, a) in &history {
+        println!(
+            "  period {p:5}: amplitude {a:.9e}, relative to the last period {:+.2e}",
+            a / last_amp - 1.0
+        );
+    }
+    println!("  period {n:5}: amplitude {last_amp:.9e}");
     println!(
         "resident memory {rss0} kB after start, {} kB at the end",
         rss()
