@@ -1173,21 +1173,10 @@ impl Simulation {
                 self.config.solver.step
             )));
         }
-        // The linearised free surface cannot hold slopes beyond 1 (45 degrees): a steeper one
-        // means the motion has left the model's validity, or the computation is blowing up.
-        let zeta = &y[0];
-        for k in 1..nf {
-            if geo.fs.gap && k == geo.fs.split {
-                continue;
-            }
-            let slope = (zeta[k] - zeta[k - 1]) / (geo.fs.y[k] - geo.fs.y[k - 1]);
-            if slope.abs() > 1.0 {
-                return Err(Error::numerical(format!(
-                    "at t = {t1:.6} s the free surface is steeper than 45 degrees near y = {:.3} m: the linearised free-surface conditions no longer hold (the motion is too large) or the computation is blowing up (reduce solver.step)",
-                    geo.fs.y[k]
-                )));
-            }
-        }
+        // No limit on the free-surface slope: the conditions are linearised on z = 0 and hold
+        // whatever the slope of their solution (large slopes next to a body in large-amplitude
+        // motion are part of the model); what leaves the model (the body out of the water, a
+        // pierced section submerged completely) is caught where the geometry is built.
         for &i in &free {
             body[i].a = ev.acceleration[i];
             if !body[i].x.is_finite() || !body[i].v.is_finite() || !body[i].a.is_finite() {

@@ -155,9 +155,19 @@ impl FreeSurfaceGrid {
         self.y != other.y
     }
 
-    /// Values `v` given at this grid's nodes, interpolated to the nodes of `to` (same layout):
-    /// cubic Lagrange interpolation through the four nearest nodes on the same side of the body
-    /// (one-sided next to the body and at the ends); nodes that did not move are copied.
+    /// Values `v` given at this grid's nodes, carried to the nodes of `to` (same layout), within
+    /// each side of the body: cubic Lagrange interpolation through the two nearest nodes on each
+    /// side of the new position; quadratic through the three end nodes in the last interval
+    /// of a side; and beyond a side's end node (a node that moved towards the body past the old
+    /// first node) the end value continued with the slope of the least-squares straight line
+    /// through the four end nodes. Nodes that did not move are copied. Every piece passes
+    /// through the nodal values, so the result is continuous in the displacement and exact for
+    /// straight lines.
+    ///
+    /// None of these weights amplifies a node-to-node (sawtooth) oscillation, which one-sided
+    /// cubic interpolation or polynomial extrapolation at the body end do (by 1.2 and 3.6 for a
+    /// shift of 0.3 spacings): repeated every step as the waterline moves, that amplification
+    /// grew a sawtooth next to the body in large-amplitude heave until the run blew up.
     pub fn remap(&self, to: &Self, v: &[Real]) -> Vec<Real> {
         let n = self.y.len();
         let mut out = v.to_vec();
@@ -171,20 +181,7 @@ impl FreeSurfaceGrid {
             if hi - lo < 4 {
                 continue;
             }
-            let side = &self.y[lo..hi];
-            let j = side.partition_point(|&y| y <= yq);
-            let start = j.saturating_sub(2).min(side.len() - 4);
-            let mut acc = 0.0;
-            for a in 0..4 {
-                let mut l = 1.0;
-                for b in 0..4 {
-                    if a != b {
-                        l *= (yq - side[start + b]) / (side[start + a] - side[start + b]);
-                    }
-                }
-                acc += l * v[lo + start + a];
-            }
-            *o = acc;
+            *o = carry(&self.y[lo..hi], &v[lo..hi], yq);
         }
         out
     }
@@ -232,6 +229,46 @@ impl FreeSurfaceGrid {
     }
 }
 
+/// The value at `yq` of nodal values `v` at ascending positions `y` (at least four), as
+/// [`FreeSurfaceGrid::remap`] describes.
+fn carry(y: &[Real], v: &[Real], yq: Real) -> Real {
+    let m = y.len();
+    let j = y.partition_point(|&x| x <= yq);
+    let lagrange = |idx: std::ops::Range<usize>| {
+        let mut acc = 0.0;
+        for a in idx.clone() {
+            let mut l = 1.0;
+            for b in idx.clone() {
+                if a != b {
+                    l *= (yq - y[b]) / (y[a] - y[b]);
+                }
+            }
+            acc += l * v[a];
+        }
+        acc
+    };
+    // The end value `e` continued with the least-squares slope of the four end nodes.
+    let line = |idx: std::ops::Range<usize>, e: usize| {
+        let c = idx.len() as Real;
+        let ym = idx.clone().map(|i| y[i]).sum::<Real>() / c;
+        let vm = idx.clone().map(|i| v[i]).sum::<Real>() / c;
+        let sxx: Real = idx.clone().map(|i| (y[i] - ym) * (y[i] - ym)).sum();
+        let sxv: Real = idx.map(|i| (y[i] - ym) * (v[i] - vm)).sum();
+        v[e] + sxv / sxx * (yq - y[e])
+    };
+    if j == 0 {
+        line(0..4, 0)
+    } else if j >= m {
+        line(m - 4..m, m - 1)
+    } else if j == 1 {
+        lagrange(0..3)
+    } else if j == m - 1 {
+        lagrange(m - 3..m)
+    } else {
+        lagrange(j - 2..j + 2)
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -268,7 +305,56 @@ mod tests {
         let v: Vec<Real> = g.y.iter().map(|&y| cubic(y)).collect();
         let r = g.remap(&f, &v);
         for k in 0..n {
-            assert!((r[k] - cubic(f.y[k])).abs() < 1e-9, "{k}");
+            // Exact where the cubic interpolation is used; the end intervals are quadratic or
+            // linear.
+            let exact = (r[k] - cubic(f.y[k])).abs() < 1e-9;
+            let near_end = [0, g.split - 1, g.split, n - 1]
+                .iter()
+                .any(|&e| k.abs_diff(e) <= 1);
+            assert!(exact || near_end, "{k}");
         }
+        // A linear field is carried exactly everywhere, extrapolation included.
+        let lin: Vec<Real> = g.y.iter().map(|&y| 0.3 * y - 1.0).collect();
+        let r = g.remap(&f, &lin);
+        for k in 0..n {
+            assert!((r[k] - (0.3 * f.y[k] - 1.0)).abs() < 1e-9, "{k}");
+        }
+    }
+
+    /// The waterline moving back and forth by a few spacings, step after step, does not grow a
+    /// node-to-node oscillation next to the body.
+    #[test]
+    fn remapping_back_and_forth_does_not_grow_a_sawtooth() {
+        let spec = GridSpec {
+            dx: 1.0,
+            inner: 20.0,
+            beach: 20.0,
+            growth: 1.1,
+            nu_max: 1.0,
+            desing: 1.0,
+            near: 0.1,
+            first: 0.05,
+            follow: 12.0,
+        };
+        let g = FreeSurfaceGrid::new(-5.0, 5.0, &spec);
+        let n = g.len();
+        let mut v: Vec<Real> = (0..n)
+            .map(|k| if k % 2 == 0 { 1.0 } else { -1.0 })
+            .collect();
+        let mut from = g.clone();
+        let mut peak: Real = 0.0;
+        for step in 1..=400 {
+            // The waterline swings +-0.8 m (8 near spacings) in 50 steps.
+            let d = 0.8 * (step as Real * std::f64::consts::PI / 25.0).sin();
+            let to = g.follow(-5.0 - d, 5.0 + d);
+            v = from.remap(&to, &v);
+            from = to;
+            // The ten nodes on each side of the body.
+            for x in &v[g.split - 10..g.split + 10] {
+                peak = peak.max(x.abs());
+            }
+        }
+        // (One-sided cubic interpolation with cubic extrapolation at the body end: 14.7.)
+        assert!(peak <= 1.0 + 1e-12, "sawtooth grew to {peak}");
     }
 }
