@@ -126,6 +126,39 @@ impl Formulation {
     }
 }
 
+/// How the body's wetted surface meets the free surface (`mesh.waterline`).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Waterline {
+    /// The contour is cut exactly at z = 0 every evaluation, with a fixed number of panels per
+    /// smooth piece: the wetted surface changes continuously with the motion.
+    Exact,
+    /// The paper's fixed-panel technique (Sect. 4.3): panels fixed to the body, each part of the
+    /// problem while its middle is below z = 0; the wetted surface changes by whole panels.
+    FixedPanels,
+}
+
+impl Waterline {
+    /// Names as used by the FMU enumeration and the CLI.
+    pub const NAMES: [&'static str; 2] = ["exact", "fixed_panels"];
+
+    /// All treatments in enumeration order.
+    pub const ALL: [Waterline; 2] = [Self::Exact, Self::FixedPanels];
+
+    /// Parse a name (`fixed-panels` and `fixed_panels` are both accepted).
+    pub fn parse(s: &str) -> Option<Self> {
+        let s = s.replace('-', "_");
+        Self::NAMES
+            .iter()
+            .position(|n| *n == s)
+            .map(|i| Self::ALL[i])
+    }
+
+    /// The name.
+    pub fn name(self) -> &'static str {
+        Self::NAMES[self as usize]
+    }
+}
+
 /// How one degree of freedom moves.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum MotionMode {
@@ -226,6 +259,8 @@ pub struct MeshParams {
     /// spacing, the lowest for the extent), or the heave natural frequency estimate when no degree
     /// of freedom is harmonic; range 0 or \[0.01, 100].
     pub wave_frequency: f64,
+    /// `mesh.waterline`: exact (the default) or fixed_panels, see [`Waterline`].
+    pub waterline: Waterline,
 }
 
 /// The time integration (`solver.*`).
@@ -349,6 +384,7 @@ impl Default for Config {
                 fs_refinement: 10.0,
                 fs_clearance: 0.0,
                 wave_frequency: 0.0,
+                waterline: Waterline::Exact,
             },
             solver: SolverParams {
                 formulation: Formulation::Bandyk,

@@ -27,7 +27,7 @@
 
 use crate::body::{BodyFlow, Kinematics, acceleration_neumann, modes, phi_neumann};
 use crate::bvp::{Bvp, FreeSurfaceBlock, Solution};
-use crate::config::{Config, Dof, Formulation, MotionMode, PROBES};
+use crate::config::{Config, Dof, Formulation, MotionMode, PROBES, Waterline};
 use crate::error::{Error, ErrorKind, Result};
 use crate::forces::{ForceWeights, impulsive_added_mass};
 use crate::formulations;
@@ -290,7 +290,14 @@ impl Simulation {
             origin: section.origin_at_rest,
             angle: 0.0,
         };
-        let plan = WettedSurface::plan(&section, &rest, fsurf, config.mesh.body_panels)?;
+        let plan = match config.mesh.waterline {
+            Waterline::Exact => {
+                WettedSurface::plan(&section, &rest, fsurf, config.mesh.body_panels)?
+            }
+            Waterline::FixedPanels => {
+                WettedSurface::plan_fixed(&section, &rest, fsurf, config.mesh.body_panels)?
+            }
+        };
         let wetted0 = WettedSurface::build(&section, &rest, fsurf, &plan, config.mesh.body_panels)?;
         let fs = if fsurf {
             Self::grid(&config, &section, &wetted0)?

@@ -8,7 +8,7 @@
 //! Value references are unique across all types: 0 is `time` (FMI 3 only), parameters start at
 //! 100, inputs at 1000, outputs at 2000, each block in table order.
 
-use crate::config::{Config, Dof, Formulation, MotionMode, PROBES, SectionShape};
+use crate::config::{Config, Dof, Formulation, MotionMode, PROBES, SectionShape, Waterline};
 use crate::error::{Error, ErrorKind, Result};
 use crate::sim::{Inputs, Outputs};
 use std::path::PathBuf;
@@ -98,11 +98,18 @@ pub enum EnumType {
     Formulation,
     /// `motion.<dof>.mode`.
     MotionMode,
+    /// `mesh.waterline`.
+    Waterline,
 }
 
 impl EnumType {
     /// All enumeration types.
-    pub const ALL: [EnumType; 3] = [EnumType::Shape, EnumType::Formulation, EnumType::MotionMode];
+    pub const ALL: [EnumType; 4] = [
+        EnumType::Shape,
+        EnumType::Formulation,
+        EnumType::MotionMode,
+        EnumType::Waterline,
+    ];
 
     /// The type name in the model description.
     pub fn type_name(self) -> &'static str {
@@ -110,6 +117,7 @@ impl EnumType {
             EnumType::Shape => "SectionShape",
             EnumType::Formulation => "Formulation",
             EnumType::MotionMode => "MotionMode",
+            EnumType::Waterline => "Waterline",
         }
     }
 
@@ -119,6 +127,7 @@ impl EnumType {
             EnumType::Shape => &SectionShape::NAMES,
             EnumType::Formulation => &Formulation::NAMES,
             EnumType::MotionMode => &MotionMode::NAMES,
+            EnumType::Waterline => &Waterline::NAMES,
         }
     }
 
@@ -222,6 +231,7 @@ pub enum Param {
     CogY,
     CogZ,
     Probe(usize),
+    Waterline,
 }
 
 fn enum_index(ty: EnumType, v: i64, n: usize) -> Option<usize> {
@@ -277,6 +287,7 @@ impl Param {
             Param::CogY => R(c.body.cog_y),
             Param::CogZ => R(c.body.cog_z),
             Param::Probe(k) => R(c.probes[k]),
+            Param::Waterline => I(c.mesh.waterline as i64 + 1),
         }
     }
 
@@ -366,6 +377,7 @@ impl Param {
             Param::CogY => c.body.cog_y = real(&v)?,
             Param::CogZ => c.body.cog_z = real(&v)?,
             Param::Probe(k) => c.probes[k] = real(&v)?,
+            Param::Waterline => c.mesh.waterline = Waterline::ALL[choice(&v, EnumType::Waterline)?],
         }
         Ok(())
     }
@@ -899,6 +911,14 @@ fn build() -> Table {
             Param::Probe(k),
         );
     }
+    b.param(
+        "mesh.waterline",
+        Enumeration(EnumType::Waterline),
+        None,
+        ANY,
+        "Wetted surface at the waterline: exact (cut at z = 0, the default) or fixed_panels (panels fixed to the body, switched on while their middle is below z = 0; forces jump when one switches)",
+        Param::Waterline,
+    );
 
     let none = (None, None);
     for d in Dof::ALL {

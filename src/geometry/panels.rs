@@ -1,9 +1,16 @@
-//! The instantaneous wetted surface of the body, cut exactly at z = 0, and its panels.
+//! The instantaneous wetted surface of the body and its panels.
 //!
-//! Panels follow the exact contour: arcs for the circle, straight segments for polygons. The
-//! number of panels on each smooth piece of the wetted contour (between corners and waterline
-//! points) is fixed when the simulation starts, so the panel geometry changes smoothly with the
-//! motion and the force never jumps.
+//! Panels follow the exact contour: arcs for the circle, straight segments for polygons. Two
+//! treatments of the waterline (`mesh.waterline`):
+//!
+//! - **exact** (the default): the contour is cut exactly at z = 0. The number of panels on each
+//!   smooth piece of the wetted contour (between corners and waterline points) is fixed when the
+//!   simulation starts, so the panel geometry changes smoothly with the motion and the force
+//!   never jumps.
+//! - **fixed panels** (the paper's Sect. 4.3): panel nodes fixed to the body, uniform along each
+//!   stretch of the contour between corners and the waterline points at rest; a panel is wet,
+//!   and part of the problem, when its middle is below z = 0. The wetted surface then ends up to
+//!   half a panel above or below the free surface and changes by whole panels.
 
 use super::section::{Curve, Section};
 use crate::error::{Error, Result};
@@ -118,8 +125,11 @@ pub struct WettedSurface {
 /// How many panels each smooth piece gets; fixed at the start of a run.
 #[derive(Debug, Clone, PartialEq)]
 pub struct PanelPlan {
-    /// Panels per piece.
+    /// Panels per piece (exact waterline).
     pub counts: Vec<usize>,
+    /// With fixed panels: the panel nodes as contour arclengths, fixed to the body, ascending
+    /// within one perimeter from the first; `None` for the exact waterline cut.
+    pub fixed: Option<Vec<Real>>,
 }
 
 /// Clustering of panels towards corners (1 = zero spacing at the corner, 0 = uniform).
@@ -263,7 +273,140 @@ impl WettedSurface {
             .iter()
             .map(|(a, b, _, _)| (((b - a) * density).round() as usize).max(3))
             .collect();
-        Ok(PanelPlan { counts })
+        Ok(PanelPlan {
+            counts,
+            fixed: None,
+        })
+    }
+
+    /// The fixed-panel plan: `total` panel nodes on the whole contour, fixed to the body, with a
+    /// node at every corner and at the waterline points of `pose` (the rest position), uniform
+    /// between them.
+    pub fn plan_fixed(
+        section: &Section,
+        pose: &Pose,
+        free_surface: bool,
+        total: usize,
+    ) -> Result<PanelPlan> {
+        let p = section.perimeter;
+        let mut breaks: Vec<Real> = section.corners.iter().map(|&c| section.wrap(c)).collect();
+        if free_surface {
+            breaks.extend(crossings(section, pose).iter().map(|c| section.wrap(c.0)));
+        }
+        if breaks.is_empty() {
+            breaks.push(0.0);
+        }
+        breaks.sort_by(|a, b| a.total_cmp(b));
+        breaks.dedup_by(|a, b| (*a - *b).abs() < 1e-9 * p);
+        let density = total as Real / p;
+        let mut nodes = Vec::with_capacity(total + breaks.len());
+        for k in 0..breaks.len() {
+            let a = breaks[k];
+            let b = if k + 1 < breaks.len() {
+                breaks[k + 1]
+            } else {
+                breaks[0] + p
+            };
+            let n = (((b - a) * density).round() as usize).max(1);
+            nodes.extend((0..n).map(|i| a + (b - a) * i as Real / n as Real));
+        }
+        Ok(PanelPlan {
+            counts: Vec::new(),
+            fixed: Some(nodes),
+        })
+    }
+
+    /// The wetted surface with fixed panels: the panels of `nodes` whose middle is below z = 0.
+    fn build_fixed(
+        section: &Section,
+        pose: &Pose,
+        free_surface: bool,
+        nodes: &[Real],
+    ) -> Result<Self> {
+        let p = section.perimeter;
+        let n = nodes.len();
+        let end = |k: usize| {
+            if k + 1 < n {
+                nodes[k + 1]
+            } else {
+                nodes[0] + p
+            }
+        };
+        let wet: Vec<bool> = (0..n)
+            .map(|k| {
+                !free_surface || pose.to_earth(section.point(0.5 * (nodes[k] + end(k)))).y < 0.0
+            })
+            .collect();
+        let count = wet.iter().filter(|&&w| w).count();
+        if count == 0 {
+            return Err(Error::numerical(
+                "the section is entirely out of the water: no wetted panel is left (reduce the motion amplitude or check section.submergence)",
+            ));
+        }
+        let closed = count == n;
+        let first = if closed {
+            0
+        } else {
+            let starts: Vec<usize> = (0..n)
+                .filter(|&k| wet[k] && !wet[(k + n - 1) % n])
+                .collect();
+            if starts.len() != 1 {
+                return Err(Error::numerical(format!(
+                    "the wetted panels form {} separate parts; only sections with one wetted part (two waterline points) are supported",
+                    starts.len()
+                )));
+            }
+            starts[0]
+        };
+        let is_corner = |s: Real| {
+            let s = section.wrap(s);
+            section.corners.iter().any(|&c| {
+                (section.wrap(c) - s).abs() < 1e-9 * p
+                    || (section.wrap(c) - s).abs() > p * (1.0 - 1e-9)
+            })
+        };
+        let mut panels = Vec::with_capacity(count);
+        let mut ranges = Vec::new();
+        let mut start = 0;
+        for j in 0..count {
+            let k = (first + j) % n;
+            // Arclength increasing along the wetted run, across the end of the contour.
+            let shift = if k < first { p } else { 0.0 };
+            let (s0, s1) = (nodes[k] + shift, end(k) + shift);
+            if j > 0 && is_corner(s0) {
+                ranges.push(start..j);
+                start = j;
+            }
+            panels.push(make_panel(section, pose, s0, s1, ranges.len()));
+        }
+        ranges.push(start..count);
+        check_panels(&panels)?;
+        let waterline = if closed {
+            None
+        } else {
+            // The free surface meets the contour at its exact crossings; the run of wet panels
+            // ends within half a panel of them.
+            let cuts = crossings(section, pose);
+            if cuts.len() == 2 {
+                let (sa, sb) = if cuts[0].1 {
+                    (cuts[0].0, cuts[1].0)
+                } else {
+                    (cuts[1].0, cuts[0].0)
+                };
+                Some([
+                    pose.to_earth(section.point(sa)),
+                    pose.to_earth(section.point(sb)),
+                ])
+            } else {
+                Some([panels[0].a, panels[count - 1].b])
+            }
+        };
+        Ok(Self {
+            panels,
+            closed,
+            pieces: ranges,
+            waterline,
+        })
     }
 
     /// Build the wetted surface at `pose` with the panel counts of `plan` (re-planned with the
@@ -275,6 +418,9 @@ impl WettedSurface {
         plan: &PanelPlan,
         total: usize,
     ) -> Result<Self> {
+        if let Some(nodes) = &plan.fixed {
+            return Self::build_fixed(section, pose, free_surface, nodes);
+        }
         let (pieces, closed) = Self::pieces_of(section, pose, free_surface)?;
         let counts = if pieces.len() == plan.counts.len() {
             plan.counts.clone()
@@ -293,14 +439,7 @@ impl WettedSurface {
             }
             ranges.push(start..panels.len());
         }
-        for p in &panels {
-            if p.length.is_nan() || p.length <= 0.0 || !p.mid.x.is_finite() || !p.mid.y.is_finite()
-            {
-                return Err(Error::numerical(
-                    "a body panel degenerated (zero length or non-finite position)",
-                ));
-            }
-        }
+        check_panels(&panels)?;
         let waterline = if closed {
             None
         } else {
@@ -323,6 +462,18 @@ impl WettedSurface {
     pub fn is_empty(&self) -> bool {
         self.panels.is_empty()
     }
+}
+
+/// Every panel has a positive length and a finite position.
+fn check_panels(panels: &[Panel]) -> Result<()> {
+    for p in panels {
+        if p.length.is_nan() || p.length <= 0.0 || !p.mid.x.is_finite() || !p.mid.y.is_finite() {
+            return Err(Error::numerical(
+                "a body panel degenerated (zero length or non-finite position)",
+            ));
+        }
+    }
+    Ok(())
 }
 
 fn make_panel(section: &Section, pose: &Pose, s0: Real, s1: Real, piece: usize) -> Panel {
@@ -409,6 +560,61 @@ mod tests {
         // Bottom panels point into the body (+z).
         let mid = &w.panels[w.pieces[1].start + 2];
         assert!((mid.n - Vec2::new(0.0, 1.0)).norm() < 1e-12);
+    }
+
+    #[test]
+    fn fixed_panels_switch_by_whole_panels() {
+        let c = Section::circle(10.0, 0.0);
+        let rest = Pose {
+            origin: Vec2::zeros(),
+            angle: 0.0,
+        };
+        let plan = WettedSurface::plan_fixed(&c, &rest, true, 150).unwrap();
+        let w = WettedSurface::build(&c, &rest, true, &plan, 150).unwrap();
+        // At rest the same half circle as the exact cut, uniform panels.
+        assert_eq!(w.len(), 75);
+        let len: Real = w.panels.iter().map(|p| p.length).sum();
+        assert!((len - PI * 10.0).abs() < 1e-9);
+        assert!((w.panels[0].a - Vec2::new(-10.0, 0.0)).norm() < 1e-9);
+        // Raised by 1 m: whole panels of the same length, the ends within half a panel of the
+        // exact waterline; the waterline points are the exact crossings.
+        let up = Pose {
+            origin: Vec2::new(0.0, 1.0),
+            angle: 0.0,
+        };
+        let w = WettedSurface::build(&c, &up, true, &plan, 150).unwrap();
+        let h = 2.0 * PI * 10.0 / 150.0;
+        assert!(w.panels.iter().all(|p| (p.length - h).abs() < 1e-9));
+        let exact = 2.0 * 10.0 * 0.1f64.acos();
+        assert!((w.len() as Real * h - exact).abs() <= h + 1e-9);
+        let [l, r] = w.waterline.unwrap();
+        assert!(l.y.abs() < 1e-9 && r.y.abs() < 1e-9);
+        assert!((r.x - (99.0f64).sqrt()).abs() < 1e-9);
+        assert!(w.panels.iter().all(|p| p.mid.y < 0.0));
+        // Arclength increases along the wetted run (it wraps past the contour's start).
+        assert!(w.panels.windows(2).all(|q| q[1].s > q[0].s));
+    }
+
+    #[test]
+    fn fixed_panels_of_the_box_have_nodes_at_the_corners() {
+        let b = Section::rectangle(20.0, 10.0, 10.0);
+        let rest = Pose {
+            origin: Vec2::zeros(),
+            angle: 0.0,
+        };
+        let plan = WettedSurface::plan_fixed(&b, &rest, true, 160).unwrap();
+        let nodes = plan.fixed.as_ref().unwrap();
+        assert_eq!(nodes.len(), 160);
+        for &c in &b.corners {
+            assert!(
+                nodes.iter().any(|&s| (b.wrap(s) - b.wrap(c)).abs() < 1e-9),
+                "{c}"
+            );
+        }
+        let w = WettedSurface::build(&b, &rest, true, &plan, 160).unwrap();
+        assert_eq!(w.pieces.len(), 3);
+        let len: Real = w.panels.iter().map(|p| p.length).sum();
+        assert!((len - 40.0).abs() < 1e-9);
     }
 
     #[test]
