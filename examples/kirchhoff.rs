@@ -1,11 +1,13 @@
 //! Free tumbling of a rectangle (30 m x 20 m) in unbounded fluid, the Kirchhoff problem: prints
-//! the motion, the hydrodynamic force and the drift of the energy `(1/2) U^T (M + M*) U`.
-//! Pure translation and pure rotation keep the energy to round-off; combined, the sharp corners
-//! make the second-derivative terms of eq. (18) non-integrable and the energy drifts (see
-//! docs/method.md).
+//! the motion, the drift of the energy `(1/2) U^T (M + M*) U`, and the hydrodynamic force of the
+//! pressure integral against the force from the fluid's impulse that moves the body
+//! (`accpot::forces::impulse_memory_force`, see docs/method.md). The two agree for the exact
+//! potential; on the box the sharp corners make the second-derivative terms of eq. (18)
+//! non-integrable and the pressure integral is off.
 //!
 //!     cargo run --release --example kirchhoff [-- V_SWAY V_HEAVE OMEGA STEPS]
 #![allow(clippy::needless_range_loop)]
+use accpot::forces::impulse_memory_force;
 use accpot::{Config, MotionMode, SectionShape, Simulation};
 fn main() {
     let a: Vec<f64> = std::env::args()
@@ -45,8 +47,15 @@ fn main() {
         s.step_to(k as f64 * 0.05).unwrap();
         if k % (steps / 10).max(1) == 0 {
             let o = s.outputs();
+            // The hydrodynamic force from the impulse: memory part minus M* dU/dt.
+            let mut kf = impulse_memory_force(&o.impulsive_added_mass, o.velocity);
+            for i in 0..3 {
+                for j in 0..3 {
+                    kf[i] -= o.impulsive_added_mass[i][j] * o.acceleration[j];
+                }
+            }
             println!(
-                "t {:6.2} pos [{:8.4} {:8.4} {:7.4}] vel [{:8.5} {:8.5} {:8.5}] force [{:10.3e} {:10.3e} {:10.3e}] energy drift {:.3e}",
+                "t {:6.2} pos [{:8.4} {:8.4} {:7.4}] vel [{:8.5} {:8.5} {:8.5}] force: pressure [{:10.3e} {:10.3e} {:10.3e}] impulse [{:10.3e} {:10.3e} {:10.3e}] energy drift {:.3e}",
                 o.time,
                 o.position[0],
                 o.position[1],
@@ -57,6 +66,9 @@ fn main() {
                 o.force_total[0],
                 o.force_total[1] - o.force_hydrostatic[1],
                 o.force_total[2],
+                kf[0],
+                kf[1],
+                kf[2],
                 energy(&s) / e0 - 1.0
             );
         }

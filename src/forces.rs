@@ -83,3 +83,88 @@ pub fn impulsive_added_mass(
     }
     m
 }
+
+/// The memory force of a rigid body in unbounded fluid from the fluid's impulse (Kirchhoff):
+/// with the impulse `P = M* U` (linear part, earth axes) and `L` (its moment about the body
+/// origin), the fluid acts on the body with `F = -dP/dt` and `M = -dL/dt - U x P`. `M*` turns
+/// with the body, `dM*/dt = Omega (K M* - M* K)` with `K` the generator of the rotation, so
+/// `F = -M* dU/dt + F*` with `F* = -(dM*/dt) U - (0, 0, U x P)`, returned here (the impulsive
+/// part `-M* dU/dt` is not included, nor the hydrostatic force). `M*` is symmetrised first; then
+/// `U . F* = -(1/2) U . (dM*/dt) U` exactly, and the kinetic energy of body and fluid
+/// `(1/2) U (M + M*) U` is an invariant of the equations of motion.
+///
+/// For the exact potential this is the pressure integral of `-rho (phi_t^M + |grad phi|^2 / 2)`;
+/// on panels the two differ by the discretisation error, and at a convex corner, where the
+/// second derivatives of phi in the phi_t^M body condition are not integrable, by much more.
+pub fn impulse_memory_force(mstar: &[[Real; 3]; 3], u: [Real; 3]) -> [Real; 3] {
+    let mut m = [[0.0; 3]; 3];
+    for i in 0..3 {
+        for j in 0..3 {
+            m[i][j] = 0.5 * (mstar[i][j] + mstar[j][i]);
+        }
+    }
+    let omega = u[2];
+    // (K M)_ij: rows (-M_1j, M_0j, 0); (M K)_ij: columns (M_i1, -M_i0, 0).
+    let mut mdot = [[0.0; 3]; 3];
+    for j in 0..3 {
+        mdot[0][j] -= m[1][j];
+        mdot[1][j] += m[0][j];
+    }
+    for row in 0..3 {
+        mdot[row][0] -= m[row][1];
+        mdot[row][1] += m[row][0];
+    }
+    let p = [0, 1].map(|i| (0..3).map(|j| m[i][j] * u[j]).sum::<Real>());
+    let mut f = [0.0; 3];
+    for i in 0..3 {
+        f[i] = -omega * (0..3).map(|j| mdot[i][j] * u[j]).sum::<Real>();
+    }
+    f[2] -= u[0] * p[1] - u[1] * p[0];
+    f
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The impulse force of a turning, translating body does no work on the kinetic energy of
+    /// body and fluid: `U . F* = -(1/2) U . (dM*/dt) U`.
+    #[test]
+    fn impulse_force_conserves_the_kinetic_energy() {
+        let m = [[3.0, 0.4, -1.2], [0.5, 7.0, 0.3], [-1.0, 0.2, 40.0]];
+        let u = [0.5, -0.3, 0.07];
+        let f = impulse_memory_force(&m, u);
+        // d/dt of (1/2) U M*(theta) U at fixed U, by differences of the turned matrix.
+        let turned = |a: Real| {
+            let (c, s) = (a.cos(), a.sin());
+            let q = [[c, -s, 0.0], [s, c, 0.0], [0.0, 0.0, 1.0]];
+            let mut r = [[0.0; 3]; 3];
+            for i in 0..3 {
+                for j in 0..3 {
+                    for k in 0..3 {
+                        for l in 0..3 {
+                            r[i][j] += q[i][k] * 0.5 * (m[k][l] + m[l][k]) * q[j][l];
+                        }
+                    }
+                }
+            }
+            let mut e = 0.0;
+            for i in 0..3 {
+                for j in 0..3 {
+                    e += 0.5 * u[i] * r[i][j] * u[j];
+                }
+            }
+            e
+        };
+        let h = 1e-5;
+        let de = (turned(h * u[2]) - turned(-h * u[2])) / (2.0 * h);
+        let work: Real = (0..3).map(|i| u[i] * f[i]).sum();
+        assert!((work + de).abs() < 1e-8 * de.abs().max(1.0), "{work} {de}");
+        // Pure translation of a body with M* diagonal in its axes: no force, the Munk moment.
+        let d = [[2.0, 0.0, 0.0], [0.0, 5.0, 0.0], [0.0, 0.0, 9.0]];
+        assert_eq!(
+            impulse_memory_force(&d, [0.4, 0.1, 0.0]),
+            [0.0, 0.0, -0.4 * 0.5 + 0.1 * 0.8]
+        );
+    }
+}

@@ -29,7 +29,7 @@ use crate::body::{BodyFlow, Kinematics, acceleration_neumann, modes, phi_neumann
 use crate::bvp::{Bvp, FreeSurfaceBlock, Solution};
 use crate::config::{Config, Dof, Formulation, MotionMode, PROBES, Waterline};
 use crate::error::{Error, ErrorKind, Result};
-use crate::forces::{ForceWeights, impulsive_added_mass};
+use crate::forces::{ForceWeights, impulse_memory_force, impulsive_added_mass};
 use crate::formulations;
 use crate::geometry::freesurface::GridSpec;
 use crate::geometry::panels::PanelPlan;
@@ -451,11 +451,9 @@ impl Simulation {
 
     fn rigid_body(config: &Config, section: &Section, w: &WettedSurface) -> RigidBody {
         let b = &config.body;
-        let area = if config.fluid.free_surface {
-            ForceWeights::new(w, section.origin_at_rest).submerged_area()
-        } else {
-            section.area()
-        };
+        // The displaced area of the panels, which the hydrostatic force integrates (for an
+        // offsets section whose panels span several vertices, a little less than the polygon's).
+        let area = ForceWeights::new(w, section.origin_at_rest).submerged_area();
         let mass = if b.mass > 0.0 {
             b.mass
         } else {
@@ -525,11 +523,6 @@ impl Simulation {
                 rhs[i] += f[i];
             }
         } else {
-            let v2: Vec<Real> = (0..w.len())
-                .map(|i| 0.5 * flow.gradient(w, i).norm_squared())
-                .collect();
-            let f_tm = geo.weights.integrate(rho, w, &sols[0].body);
-            let f_v = geo.weights.integrate(rho, w, &v2);
             let f_h = geo.weights.hydrostatic(rho, g);
             let psi = [
                 sols[1].body.clone(),
@@ -537,8 +530,23 @@ impl Simulation {
                 sols[3].body.clone(),
             ];
             let mstar = impulsive_added_mass(&geo.weights, w, rho, &psi);
+            let f_m = if self.config.fluid.free_surface {
+                let v2: Vec<Real> = (0..w.len())
+                    .map(|i| 0.5 * flow.gradient(w, i).norm_squared())
+                    .collect();
+                let f_tm = geo.weights.integrate(rho, w, &sols[0].body);
+                let f_v = geo.weights.integrate(rho, w, &v2);
+                [0, 1, 2].map(|i| f_tm[i] + f_v[i])
+            } else {
+                // Unbounded fluid: the flow has no memory, and the fluid's impulse M* U gives
+                // the memory force exactly in terms of M* (Kirchhoff), which keeps the kinetic
+                // energy of body and fluid; the pressure integral of the same force carries the
+                // discretisation error of the second derivatives of phi (not integrable at
+                // corners).
+                impulse_memory_force(&mstar, kin.velocity3())
+            };
             for i in 0..3 {
-                rhs[i] += f_tm[i] + f_v[i] + f_h[i];
+                rhs[i] += f_m[i] + f_h[i];
                 for j in 0..3 {
                     lhs[i][j] += mstar[i][j];
                 }

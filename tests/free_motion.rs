@@ -205,3 +205,57 @@ fn run_buoy(explicit: bool, ratio: f64) -> Result<f64, String> {
     }
     Ok(largest)
 }
+
+#[test]
+fn kirchhoff_box_keeps_its_energy() {
+    // The box 30 m x 20 m in unbounded fluid, free in sway, heave and roll with initial
+    // velocities in all three, neutrally buoyant, centre of gravity at the centroid (the body
+    // origin), no load: the Munk moment makes it tumble (more than two radians in 50 s), and the
+    // kinetic energy of body and fluid, (1/2) U (M + M*) U = (1/2) U M U + (1/2) rho oint phi
+    // dphi/dn, stays constant. Measured largest drift: 4.7e-7 at the default step over 1000
+    // steps (1.2e-7 at half the step, second order in the step; the same at 300 and 600 panels);
+    // with the pressure integral of phi_t^M and |grad phi|^2 / 2 as the memory force instead,
+    // 8e-2 to 9e-2 at every step and panel count (the corners).
+    let mut c = Config::default();
+    c.section.shape = SectionShape::Box;
+    c.section.beam = 30.0;
+    c.fluid.free_surface = false;
+    let v0 = [0.5, 0.3, 0.05];
+    for i in 0..3 {
+        c.motion[i].mode = MotionMode::Free;
+        c.motion[i].amplitude = 0.0;
+        c.motion[i].initial_velocity = v0[i];
+    }
+    let dt = c.solver.step;
+    let mut s = Simulation::new(c).unwrap();
+    let rb = s.rigid_body_properties();
+    assert_eq!(rb.cog, accpot::math::Vec2::zeros());
+    let energy = |s: &Simulation| {
+        let o = s.outputs();
+        let (m, _) = rb.mass_matrix(o.position[2]);
+        let mut e = 0.0;
+        for i in 0..3 {
+            for j in 0..3 {
+                e += 0.5 * o.velocity[i] * (m[i][j] + o.impulsive_added_mass[i][j]) * o.velocity[j];
+            }
+        }
+        e
+    };
+    let e0 = energy(&s);
+    let mut drift: f64 = 0.0;
+    for k in 1..=1000 {
+        s.step_to(k as f64 * dt).unwrap();
+        drift = drift.max((energy(&s) / e0 - 1.0).abs());
+    }
+    let o = s.outputs();
+    println!(
+        "after {} s: position {:?}, velocity {:?}, largest energy drift {drift:.2e}",
+        o.time, o.position, o.velocity
+    );
+    assert!(
+        o.position[2].abs() > 2.0,
+        "the box tumbles: {:?}",
+        o.position
+    );
+    assert!(drift < 1e-6, "{drift}");
+}
