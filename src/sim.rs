@@ -27,9 +27,9 @@
 
 use crate::body::{BodyFlow, Kinematics, acceleration_neumann, modes, phi_neumann};
 use crate::bvp::{Bvp, FreeSurfaceBlock, Solution};
-use crate::config::{Config, Dof, Formulation, MotionMode, PROBES};
+use crate::config::{Config, Dof, Formulation, MotionMode, PROBES, Waterline};
 use crate::error::{Error, ErrorKind, Result};
-use crate::forces::{ForceWeights, impulsive_added_mass};
+use crate::forces::{ForceWeights, impulse_memory_force, impulsive_added_mass};
 use crate::formulations;
 use crate::geometry::freesurface::GridSpec;
 use crate::geometry::panels::PanelPlan;
@@ -294,7 +294,14 @@ impl Simulation {
             origin: section.origin_at_rest,
             angle: 0.0,
         };
-        let plan = WettedSurface::plan(&section, &rest, fsurf, config.mesh.body_panels)?;
+        let plan = match config.mesh.waterline {
+            Waterline::Exact => {
+                WettedSurface::plan(&section, &rest, fsurf, config.mesh.body_panels)?
+            }
+            Waterline::FixedPanels => {
+                WettedSurface::plan_fixed(&section, &rest, fsurf, config.mesh.body_panels)?
+            }
+        };
         let wetted0 = WettedSurface::build(&section, &rest, fsurf, &plan, config.mesh.body_panels)?;
         let fs = if fsurf {
             Self::grid(&config, &section, &wetted0)?
@@ -508,11 +515,9 @@ impl Simulation {
 
     fn rigid_body(config: &Config, section: &Section, w: &WettedSurface) -> RigidBody {
         let b = &config.body;
-        let area = if config.fluid.free_surface {
-            ForceWeights::new(w, section.origin_at_rest).submerged_area()
-        } else {
-            section.area()
-        };
+        // The displaced area of the panels, which the hydrostatic force integrates (for an
+        // offsets section whose panels span several vertices, a little less than the polygon's).
+        let area = ForceWeights::new(w, section.origin_at_rest).submerged_area();
         let mass = if b.mass > 0.0 {
             b.mass
         } else {
@@ -582,11 +587,6 @@ impl Simulation {
                 rhs[i] += f[i];
             }
         } else {
-            let v2: Vec<Real> = (0..w.len())
-                .map(|i| 0.5 * flow.gradient(w, i).norm_squared())
-                .collect();
-            let f_tm = geo.weights.integrate(rho, w, &sols[0].body);
-            let f_v = geo.weights.integrate(rho, w, &v2);
             let f_h = geo.weights.hydrostatic(rho, g);
             let psi = [
                 sols[1].body.clone(),
@@ -594,8 +594,23 @@ impl Simulation {
                 sols[3].body.clone(),
             ];
             let mstar = impulsive_added_mass(&geo.weights, w, rho, &psi);
+            let f_m = if self.config.fluid.free_surface {
+                let v2: Vec<Real> = (0..w.len())
+                    .map(|i| 0.5 * flow.gradient(w, i).norm_squared())
+                    .collect();
+                let f_tm = geo.weights.integrate(rho, w, &sols[0].body);
+                let f_v = geo.weights.integrate(rho, w, &v2);
+                [0, 1, 2].map(|i| f_tm[i] + f_v[i])
+            } else {
+                // Unbounded fluid: the flow has no memory, and the fluid's impulse M* U gives
+                // the memory force exactly in terms of M* (Kirchhoff), which keeps the kinetic
+                // energy of body and fluid; the pressure integral of the same force carries the
+                // discretisation error of the second derivatives of phi (not integrable at
+                // corners).
+                impulse_memory_force(&mstar, kin.velocity3())
+            };
             for i in 0..3 {
-                rhs[i] += f_tm[i] + f_v[i] + f_h[i];
+                rhs[i] += f_m[i] + f_h[i];
                 for j in 0..3 {
                     lhs[i][j] += mstar[i][j];
                 }
@@ -1237,21 +1252,10 @@ impl Simulation {
                 self.config.solver.step
             )));
         }
-        // The linearised free surface cannot hold slopes beyond 1 (45 degrees): a steeper one
-        // means the motion has left the model's validity, or the computation is blowing up.
-        let zeta = &y[0];
-        for k in 1..nf {
-            if geo.fs.gap && k == geo.fs.split {
-                continue;
-            }
-            let slope = (zeta[k] - zeta[k - 1]) / (geo.fs.y[k] - geo.fs.y[k - 1]);
-            if slope.abs() > 1.0 {
-                return Err(Error::numerical(format!(
-                    "at t = {t1:.6} s the free surface is steeper than 45 degrees near y = {:.3} m: the linearised free-surface conditions no longer hold (the motion is too large) or the computation is blowing up (reduce solver.step)",
-                    geo.fs.y[k]
-                )));
-            }
-        }
+        // No limit on the free-surface slope: the conditions are linearised on z = 0 and hold
+        // whatever the slope of their solution (large slopes next to a body in large-amplitude
+        // motion are part of the model); what leaves the model (the body out of the water, a
+        // pierced section submerged completely) is caught where the geometry is built.
         for &i in &free {
             body[i].a = ev.acceleration[i];
             if !body[i].x.is_finite() || !body[i].v.is_finite() || !body[i].a.is_finite() {
