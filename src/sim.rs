@@ -276,6 +276,30 @@ impl RigidBody {
 /// the imaginary axis is 2.07; the check keeps a margin.
 const STABILITY_LIMIT: Real = 1.9;
 
+/// The position of a grid-scale (node-to-node, sawtooth) oscillation of the elevation that has
+/// grown to half the largest elevation on its side of the body, if there is one: the signature of
+/// a free-surface instability, a few steps before the values become huge. A resolved wave (8 or
+/// more nodes a wavelength) has second differences below 0.62 of its amplitude, a sawtooth 4 times
+/// its amplitude; the test is on `|second difference| / 4 > 0.5 max |zeta|`.
+fn grid_scale_oscillation(fs: &FreeSurfaceGrid, zeta: &[Real]) -> Option<Real> {
+    for (lo, hi) in [(0, fs.split), (fs.split, fs.len())] {
+        if hi < lo + 3 {
+            continue;
+        }
+        let side = &zeta[lo..hi];
+        let top = side.iter().fold(0.0, |m: Real, z| m.max(z.abs()));
+        if top == 0.0 {
+            continue;
+        }
+        for k in 1..side.len() - 1 {
+            if (side[k - 1] - 2.0 * side[k] + side[k + 1]).abs() > 2.0 * top {
+                return Some(fs.y[lo + k]);
+            }
+        }
+    }
+    None
+}
+
 /// Free-surface grids up to this many nodes have their spectrum checked at initialisation (a
 /// dense eigenvalue problem: about 30 ms at 300 nodes, 1 s at 750).
 const SPECTRUM_CHECK_NODES: usize = 1000;
@@ -1249,6 +1273,12 @@ impl Simulation {
         {
             return Err(Error::numerical(format!(
                 "at t = {t1:.6} s the free surface blew up (non-finite or huge values): reduce solver.step (now {} s)",
+                self.config.solver.step
+            )));
+        }
+        if let Some(y_at) = grid_scale_oscillation(&geo.fs, &y[0]) {
+            return Err(Error::numerical(format!(
+                "at t = {t1:.6} s the free surface is blowing up: a node-to-node oscillation near y = {y_at:.3} m has grown to the size of the waves: reduce solver.step (now {} s)",
                 self.config.solver.step
             )));
         }

@@ -235,7 +235,7 @@ fn kang_with_large_roll_blows_up_and_restore_and_retry_completes() {
     assert!(*t_fail < t_end - 1.0, "{t_fail}");
     assert!(
         m.starts_with("fmi2DoStep: ")
-            && m.contains("steeper than 45 degrees")
+            && m.contains("node-to-node oscillation")
             && m.contains("reduce solver.step")
             && m.contains("SetFMUstate")
             && m.contains("smaller communication step"),

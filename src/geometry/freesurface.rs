@@ -347,6 +347,7 @@ mod tests {
             dx: 1.0,
             inner: 20.0,
             beach: 20.0,
+            far: 0.0,
             growth: 1.1,
             nu_max: 1.0,
             desing: 1.0,
