@@ -20,13 +20,20 @@
 //! phi, the memory part of phi_t and the three unit-acceleration potentials psi_i are all
 //! problems of this form with the same matrix: it is factorised once per geometry (faer partial
 //! pivoting LU) and every right-hand side is a back-substitution.
+//!
+//! All dense linear algebra here runs on the calling thread (`Par::Seq`): at these sizes (a few
+//! hundred unknowns) faer's thread pool costs more than it saves, and on a shared machine it
+//! halves the speed of one LU (see the speed section of `docs/method.md`).
 
 use crate::error::{Error, Result};
 use crate::geometry::{FreeSurfaceGrid, WettedSurface};
-use crate::green::{influence, point_source, self_normal_derivative, single_layer};
+use crate::green::{PanelQuadrature, influence, point_source, self_normal_derivative};
 use crate::math::{Real, Vec2};
-use faer::Mat;
-use faer::linalg::solvers::{PartialPivLu, Solve};
+use faer::dyn_stack::{MemBuffer, MemStack};
+use faer::linalg::lu::partial_pivoting::{factor, solve};
+use faer::linalg::matmul::matmul;
+use faer::perm::PermRef;
+use faer::{Accum, Mat, MatMut, MatRef, Par};
 
 /// Influences among the free-surface nodes and sources: they depend only on the grid, which stays
 /// put, so they are computed once.
@@ -101,7 +108,7 @@ pub struct Bvp {
     nb: usize,
     nf: usize,
     nc: usize,
-    lu: PartialPivLu<Real>,
+    lu: Lu,
     /// phi at the body midpoints from the strengths (nb x (nb + nf)).
     body_phi: Mat<Real>,
     /// dphi/dz at the free-surface nodes from the body strengths (nf x nb).
@@ -146,7 +153,7 @@ impl Bvp {
 
     /// Factorise an assembled system.
     pub fn factorise(asm: Assembly) -> Self {
-        let lu = asm.matrix.partial_piv_lu();
+        let lu = Lu::new(asm.matrix);
         Self {
             nb: asm.nb,
             nf: asm.nf,
@@ -157,7 +164,8 @@ impl Bvp {
         }
     }
 
-    /// Assemble the influence matrix and the evaluation operators.
+    /// Assemble the influence matrix and the evaluation operators. The matrices are column-major
+    /// and are filled column by column; the free-surface block is copied from `block`.
     pub fn assemble(
         wetted: &WettedSurface,
         fs: &FreeSurfaceGrid,
@@ -169,46 +177,50 @@ impl Bvp {
         let n = nb + nf + nc;
         let mut a = Mat::<Real>::zeros(n, n);
         let mut body_phi = Mat::<Real>::zeros(nb, nb + nf);
+        let mut dz_body = Mat::<Real>::zeros(nf, nb);
         let panels = &wetted.panels;
-        for (i, pi) in panels.iter().enumerate() {
-            for (j, pj) in panels.iter().enumerate() {
-                let self_panel = i == j;
-                if self_panel {
-                    body_phi[(i, j)] = influence(pi.mid, pj, true).s;
-                    a[(i, j)] = self_normal_derivative(pj);
-                } else {
-                    let (v, grad) = single_layer(pi.mid, pj);
-                    body_phi[(i, j)] = v;
-                    a[(i, j)] = grad.dot(&pi.n);
+        let quads: Vec<PanelQuadrature> = panels.iter().map(PanelQuadrature::new).collect();
+        for (j, (pj, qj)) in panels.iter().zip(&quads).enumerate() {
+            {
+                let col = a.col_as_slice_mut(j);
+                let phi_col = body_phi.col_as_slice_mut(j);
+                for (i, pi) in panels.iter().enumerate() {
+                    if i == j {
+                        phi_col[i] = influence(pi.mid, pj, true).s;
+                        col[i] = self_normal_derivative(pj);
+                    } else {
+                        let (v, grad) = qj.single_layer(pi.mid, pj);
+                        phi_col[i] = v;
+                        col[i] = grad.dot(&pi.n);
+                    }
+                }
+                for (k, p) in block.nodes.iter().enumerate() {
+                    let (v, grad) = qj.single_layer(*p, pj);
+                    col[nb + k] = v;
+                    dz_body[(k, j)] = grad.y;
+                }
+                if nc == 1 {
+                    col[nb + nf] = pj.length;
                 }
             }
-            for (m, y) in block.sources.iter().enumerate() {
-                let (g, grad) = point_source(pi.mid, *y);
-                body_phi[(i, nb + m)] = g;
-                a[(i, nb + m)] = grad.dot(&pi.n);
-            }
         }
-        let mut dz_body = Mat::<Real>::zeros(nf, nb);
-        for (k, p) in block.nodes.iter().enumerate() {
-            for (j, pj) in panels.iter().enumerate() {
-                let (v, grad) = single_layer(*p, pj);
-                a[(nb + k, j)] = v;
-                dz_body[(k, j)] = grad.y;
+        for (m, y) in block.sources.iter().enumerate() {
+            let col = a.col_as_slice_mut(nb + m);
+            let phi_col = body_phi.col_as_slice_mut(nb + m);
+            for (i, pi) in panels.iter().enumerate() {
+                let (g, grad) = point_source(pi.mid, *y);
+                phi_col[i] = g;
+                col[i] = grad.dot(&pi.n);
             }
-            for m in 0..nf {
-                a[(nb + k, nb + m)] = block.g[(k, m)];
+            col[nb..nb + nf].copy_from_slice(block.g.col_as_slice(m));
+            if nc == 1 {
+                col[nb + nf] = 1.0;
             }
-            a[(nb + k, nb + nf)] = 1.0;
         }
         if nc == 1 {
-            for (j, pj) in panels.iter().enumerate() {
-                a[(nb + nf, j)] = pj.length;
-            }
-            for m in 0..nf {
-                a[(nb + nf, nb + m)] = 1.0;
-            }
+            a.col_as_slice_mut(nb + nf)[nb..nb + nf].fill(1.0);
         }
-        if (0..n).any(|i| (0..n).any(|j| !a[(i, j)].is_finite())) {
+        if (0..n).any(|j| a.col_as_slice(j).iter().any(|v| !v.is_finite())) {
             return Err(Error::numerical(
                 "an influence coefficient is not finite: a free-surface node or source touches the body",
             ));
@@ -252,7 +264,15 @@ impl Bvp {
         }
         self.lu.solve_in_place(rhs.as_mut());
         let strengths = rhs.get(0..self.nb + self.nf, ..);
-        let phi = &self.body_phi * strengths;
+        let mut phi = Mat::<Real>::zeros(self.nb, ncol);
+        matmul(
+            phi.as_mut(),
+            Accum::Replace,
+            self.body_phi.as_ref(),
+            strengths,
+            1.0,
+            Par::Seq,
+        );
         let mut out = Vec::with_capacity(ncol);
         for c in 0..ncol {
             let constant = if self.nc == 1 { rhs[(n - 1, c)] } else { 0.0 };
@@ -282,16 +302,81 @@ impl Bvp {
     /// dphi/dz at the free-surface nodes of a solution.
     pub fn dz_free_surface(&self, sol: &Solution, block: &FreeSurfaceBlock) -> Vec<Real> {
         let mut out = vec![0.0; self.nf];
-        for (k, o) in out.iter_mut().enumerate() {
-            let mut v = 0.0;
-            for j in 0..self.nb {
-                v += self.dz_body[(k, j)] * sol.sigma[j];
-            }
-            for m in 0..self.nf {
-                v += block.gz[(k, m)] * sol.sources[m];
-            }
-            *o = v;
+        if self.nf == 0 {
+            return out;
         }
+        let sigma = MatRef::from_column_major_slice(&sol.sigma, self.nb, 1);
+        let q = MatRef::from_column_major_slice(&sol.sources, self.nf, 1);
+        matmul(
+            MatMut::from_column_major_slice_mut(&mut out, self.nf, 1),
+            Accum::Replace,
+            self.dz_body.as_ref(),
+            sigma,
+            1.0,
+            Par::Seq,
+        );
+        matmul(
+            MatMut::from_column_major_slice_mut(&mut out, self.nf, 1),
+            Accum::Add,
+            block.gz.as_ref(),
+            q,
+            1.0,
+            Par::Seq,
+        );
         out
+    }
+}
+
+/// A partial-pivoting LU factorisation computed and applied on the calling thread.
+#[derive(Debug, Clone)]
+struct Lu {
+    /// L (unit lower, below the diagonal) and U (on and above it) in one matrix.
+    factors: Mat<Real>,
+    perm: Vec<usize>,
+    perm_inv: Vec<usize>,
+}
+
+impl Lu {
+    fn new(mut a: Mat<Real>) -> Self {
+        let n = a.nrows();
+        let mut perm = vec![0usize; n];
+        let mut perm_inv = vec![0usize; n];
+        let mut mem = MemBuffer::new(factor::lu_in_place_scratch::<usize, Real>(
+            n,
+            n,
+            Par::Seq,
+            Default::default(),
+        ));
+        factor::lu_in_place(
+            a.as_mut(),
+            &mut perm,
+            &mut perm_inv,
+            Par::Seq,
+            MemStack::new(&mut mem),
+            Default::default(),
+        );
+        Self {
+            factors: a,
+            perm,
+            perm_inv,
+        }
+    }
+
+    fn solve_in_place(&self, rhs: MatMut<'_, Real>) {
+        let n = self.factors.nrows();
+        let mut mem = MemBuffer::new(solve::solve_in_place_scratch::<usize, Real>(
+            n,
+            rhs.ncols(),
+            Par::Seq,
+        ));
+        let perm = PermRef::new_checked(&self.perm, &self.perm_inv, n);
+        solve::solve_in_place(
+            self.factors.as_ref(),
+            self.factors.as_ref(),
+            perm,
+            rhs,
+            Par::Seq,
+            MemStack::new(&mut mem),
+        );
     }
 }

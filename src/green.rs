@@ -261,15 +261,106 @@ pub fn single_layer(x: Vec2, panel: &Panel) -> (Real, Vec2) {
             phi1,
         } => {
             let mut acc = Sum2::<Real, Vec2>::default();
-            let f = |q: Vec2, _nq: Vec2, w: Real| {
-                let d = q - x;
-                let r2 = d.norm_squared();
-                Sum2(0.5 * INV_2PI * r2.ln() * w, -d * (INV_2PI * w / r2))
-            };
+            let f = |q: Vec2, _nq: Vec2, w: Real| single_layer_kernel(x, q, w);
             arc_adaptive(x, centre, radius, phi0, phi1, 0, &f, &mut acc);
             (acc.0, acc.1)
         }
     }
+}
+
+/// The quadrature points of one panel's top-level rules, computed once per panel so that the
+/// many targets of an assembly do not recompute them (for arcs, two sines and cosines per point).
+/// [`PanelQuadrature::single_layer`] gives the same values as [`single_layer`], bit for bit.
+#[derive(Debug, Clone)]
+pub struct PanelQuadrature {
+    /// Arc midpoint and length (unused for straight panels).
+    mid: Vec2,
+    len: Real,
+    /// Points `q` and weights `w ds` of the 3-, 4- and 8-point rules over the whole arc.
+    rules: [Vec<(Vec2, Real)>; 3],
+}
+
+impl PanelQuadrature {
+    /// The cached rules of `panel` (empty for straight panels, which use closed forms).
+    pub fn new(panel: &Panel) -> Self {
+        match panel.shape {
+            PanelShape::Straight => Self {
+                mid: panel.mid,
+                len: panel.length,
+                rules: Default::default(),
+            },
+            PanelShape::Arc {
+                centre,
+                radius,
+                phi0,
+                phi1,
+            } => {
+                let pm = 0.5 * (phi0 + phi1);
+                let len = radius * (phi1 - phi0);
+                let points = |n: usize| {
+                    let g = rule(n);
+                    g.x.iter()
+                        .zip(&g.w)
+                        .map(|(&gx, &gw)| {
+                            let phi = phi0 + (phi1 - phi0) * gx;
+                            let e = Vec2::new(phi.cos(), phi.sin());
+                            (centre + e * radius, gw * len)
+                        })
+                        .collect()
+                };
+                Self {
+                    mid: centre + Vec2::new(pm.cos(), pm.sin()) * radius,
+                    len,
+                    rules: [points(3), points(4), points(8)],
+                }
+            }
+        }
+    }
+
+    /// S and grad S of `panel` (the panel this was built from) at `x`, x not on the panel.
+    #[inline]
+    pub fn single_layer(&self, x: Vec2, panel: &Panel) -> (Real, Vec2) {
+        match panel.shape {
+            PanelShape::Arc {
+                centre,
+                radius,
+                phi0,
+                phi1,
+            } => {
+                let len = self.len;
+                let dist = (x - self.mid).norm();
+                if dist > 1.6 * len {
+                    let pts = if dist > 25.0 * len {
+                        &self.rules[0]
+                    } else if dist > 6.0 * len {
+                        &self.rules[1]
+                    } else {
+                        &self.rules[2]
+                    };
+                    let mut acc = Sum2::<Real, Vec2>::default();
+                    for &(q, w) in pts {
+                        acc += single_layer_kernel(x, q, w);
+                    }
+                    (acc.0, acc.1)
+                } else {
+                    let mut acc = Sum2::<Real, Vec2>::default();
+                    let f = |q: Vec2, _nq: Vec2, w: Real| single_layer_kernel(x, q, w);
+                    let pm = 0.5 * (phi0 + phi1);
+                    arc_adaptive(x, centre, radius, phi0, pm, 1, &f, &mut acc);
+                    arc_adaptive(x, centre, radius, pm, phi1, 1, &f, &mut acc);
+                    (acc.0, acc.1)
+                }
+            }
+            PanelShape::Straight => single_layer(x, panel),
+        }
+    }
+}
+
+#[inline]
+fn single_layer_kernel(x: Vec2, q: Vec2, w: Real) -> Sum2<Real, Vec2> {
+    let d = q - x;
+    let r2 = d.norm_squared();
+    Sum2(0.5 * INV_2PI * r2.ln() * w, -d * (INV_2PI * w / r2))
 }
 
 #[cfg(test)]
@@ -313,6 +404,39 @@ mod tests {
             assert!((g.s - gs).norm() < 1e-8);
             assert!((g.d - gd).norm() < 1e-7, "{} {}", g.d, gd);
         }
+    }
+
+    #[test]
+    fn cached_rules_give_the_same_single_layer_bit_for_bit() {
+        let sec = Section::circle(3.0, 0.0);
+        let pose = Pose {
+            origin: Vec2::zeros(),
+            angle: 0.0,
+        };
+        let plan = WettedSurface::plan(&sec, &pose, true, 40).unwrap();
+        let w = WettedSurface::build(&sec, &pose, true, &plan, 40).unwrap();
+        let mut arcs = 0;
+        for (j, p) in w.panels.iter().enumerate() {
+            arcs += usize::from(matches!(p.shape, PanelShape::Arc { .. }));
+            let q = PanelQuadrature::new(p);
+            // Targets near and far, on other panels and on the free surface.
+            let mut targets: Vec<Vec2> = w
+                .panels
+                .iter()
+                .enumerate()
+                .filter(|&(i, _)| i != j)
+                .map(|(_, o)| o.mid)
+                .collect();
+            targets.extend((0..60).map(|k| Vec2::new(3.02 + 0.05 * k as Real * k as Real, 0.0)));
+            for x in targets {
+                assert_eq!(
+                    q.single_layer(x, p),
+                    single_layer(x, p),
+                    "panel {j} at {x:?}"
+                );
+            }
+        }
+        assert!(arcs > 0);
     }
 
     #[test]
