@@ -25,7 +25,7 @@
 //! the fourth-order Hermite (Obreshkov) rule, with every evaluation on the exact body geometry at
 //! the new time and one factorisation per step.
 
-use crate::body::{BodyFlow, Kinematics, acceleration_neumann, modes, phi_neumann};
+use crate::body::{BodyFlow, Kinematics, modes, phi_neumann};
 use crate::bvp::{Bvp, FreeSurfaceBlock, Solution};
 use crate::config::{Config, Dof, Formulation, MotionMode, PROBES};
 use crate::error::{Error, ErrorKind, Result};
@@ -195,6 +195,13 @@ pub struct Geometry {
     pub fs: FreeSurfaceGrid,
     /// Influences among the free-surface nodes.
     pub block: Arc<FreeSurfaceBlock>,
+    /// The unit-acceleration potentials psi_1..3 (eq. 25): they depend on the geometry alone,
+    /// so they are solved once per geometry.
+    pub psi: [Solution; 3],
+    /// d(psi_i)/dz at the free-surface nodes.
+    pub psi_z: [Vec<Real>; 3],
+    /// M* from psi (eq. 27) at the fluid density of the configuration.
+    pub added_mass: [[Real; 3]; 3],
 }
 
 /// One evaluation of the hydrodynamics at a given body state and free-surface state.
@@ -487,7 +494,7 @@ impl Simulation {
         geo: &Geometry,
         kin: &Kinematics,
         flow: &BodyFlow,
-        sols: &[Solution],
+        memory: &Solution,
     ) -> Result<[Real; 3]> {
         let mut acc = kin.acceleration3();
         let free: Vec<usize> = (0..3)
@@ -521,15 +528,10 @@ impl Simulation {
             let v2: Vec<Real> = (0..w.len())
                 .map(|i| 0.5 * flow.gradient(w, i).norm_squared())
                 .collect();
-            let f_tm = geo.weights.integrate(rho, w, &sols[0].body);
+            let f_tm = geo.weights.integrate(rho, w, &memory.body);
             let f_v = geo.weights.integrate(rho, w, &v2);
             let f_h = geo.weights.hydrostatic(rho, g);
-            let psi = [
-                sols[1].body.clone(),
-                sols[2].body.clone(),
-                sols[3].body.clone(),
-            ];
-            let mstar = impulsive_added_mass(&geo.weights, w, rho, &psi);
+            let mstar = geo.added_mass;
             for i in 0..3 {
                 rhs[i] += f_tm[i] + f_v[i] + f_h[i];
                 for j in 0..3 {
@@ -878,7 +880,28 @@ impl Simulation {
         let t1 = Instant::now();
         self.profile.assembly += t1 - t0;
         let bvp = Bvp::factorise(asm);
-        self.profile.factorisation += t1.elapsed();
+        let t2 = Instant::now();
+        self.profile.factorisation += t2 - t1;
+        let md: Vec<[Real; 3]> = wetted.panels.iter().map(|p| modes(p, kin.origin)).collect();
+        let mode_cols: [Vec<Real>; 3] = std::array::from_fn(|i| md.iter().map(|m| m[i]).collect());
+        let mut sols = bvp
+            .solve(
+                &[&mode_cols[0], &mode_cols[1], &mode_cols[2]],
+                &[None, None, None],
+            )?
+            .into_iter();
+        let psi: [Solution; 3] = std::array::from_fn(|_| sols.next().expect("three solutions"));
+        let psi_z = std::array::from_fn(|i| bvp.dz_free_surface(&psi[i], &block));
+        let bodies = [
+            psi[0].body.clone(),
+            psi[1].body.clone(),
+            psi[2].body.clone(),
+        ];
+        let added_mass =
+            impulsive_added_mass(&weights, &wetted, self.config.fluid.density, &bodies);
+        let dt = t2.elapsed();
+        self.profile.solves += dt;
+        self.profile.acceleration_solves += dt;
         Ok(Geometry {
             kin,
             wetted,
@@ -886,6 +909,9 @@ impl Simulation {
             weights,
             fs,
             block,
+            psi,
+            psi_z,
+            added_mass,
         })
     }
 
@@ -911,9 +937,6 @@ impl Simulation {
         let flow = BodyFlow::new(w, sol.body.clone(), b);
         let form = self.config.solver.formulation;
         let bm = formulations::memory_neumann(form, w, kin, &flow)?;
-        let ba = acceleration_neumann(w, kin);
-        let md: Vec<[Real; 3]> = w.panels.iter().map(|p| modes(p, kin.origin)).collect();
-        let mode_cols: Vec<Vec<Real>> = (0..3).map(|i| md.iter().map(|m| m[i]).collect()).collect();
         let mut dir_t: Vec<Real> = zeta
             .iter()
             .zip(phi_fs)
@@ -925,34 +948,31 @@ impl Simulation {
             formulations::kang_free_surface_value(&geo.fs, kin, phi_fs, &phi_z, &mut dir_t);
         }
         let t2 = Instant::now();
-        let mut sols = geo.bvp.solve(
-            &[&bm, &mode_cols[0], &mode_cols[1], &mode_cols[2]],
-            &[Some(&dir_t), None, None, None],
-        )?;
+        // The memory part of phi_t is the one problem of the step that needs the velocity
+        // potential; psi_1..3 come with the geometry.
+        let mut mem = geo
+            .bvp
+            .solve(&[&bm], &[Some(&dir_t)])?
+            .pop()
+            .expect("one solution");
         if form == Formulation::Kang {
             let conv = formulations::kang_body_convection(w, kin, &flow);
-            for (x, c) in sols[0].body.iter_mut().zip(&conv) {
+            for (x, c) in mem.body.iter_mut().zip(&conv) {
                 *x -= c;
             }
         }
-        let acc = self.accelerations(geo, kin, &flow, &sols)?;
-        let combine = |f: &dyn Fn(&Solution) -> &Vec<Real>| -> Vec<Real> {
-            let mut v = f(&sols[0]).clone();
-            for j in 0..3 {
-                for (x, y) in v.iter_mut().zip(f(&sols[j + 1])) {
-                    *x += acc[j] * y;
-                }
+        let acc = self.accelerations(geo, kin, &flow, &mem)?;
+        // phi_t = phi_t^M + sum_j a_j psi_j, on the body and in dphi_t/dz on the free surface.
+        let mut phi_t = mem.body.clone();
+        let mut phi_tz = geo.bvp.dz_free_surface(&mem, &geo.block);
+        for j in 0..3 {
+            for (x, y) in phi_t.iter_mut().zip(&geo.psi[j].body) {
+                *x += acc[j] * y;
             }
-            v
-        };
-        let full = Solution {
-            body: combine(&|s| &s.body),
-            sigma: combine(&|s| &s.sigma),
-            sources: combine(&|s| &s.sources),
-            constant: 0.0,
-        };
-        let _ = &ba;
-        let mut phi_tz = geo.bvp.dz_free_surface(&full, &geo.block);
+            for (x, y) in phi_tz.iter_mut().zip(&geo.psi_z[j]) {
+                *x += acc[j] * y;
+            }
+        }
         if form == Formulation::Kang {
             formulations::kang_free_surface_dz(&geo.fs, kin, phi_fs, &phi_z, &mut phi_tz);
         }
@@ -960,14 +980,12 @@ impl Simulation {
         self.profile.solves += (t1 - t0) + (t3 - t2);
         self.profile.acceleration_solves += t3 - t2;
         self.profile.derivatives += t2 - t1;
-        let mut it = sols.into_iter();
-        let mut memory = it.next().unwrap().body;
+        let mut memory = mem.body;
         let psi = [
-            it.next().unwrap().body,
-            it.next().unwrap().body,
-            it.next().unwrap().body,
+            geo.psi[0].body.clone(),
+            geo.psi[1].body.clone(),
+            geo.psi[2].body.clone(),
         ];
-        let mut phi_t = full.body;
         if self.last_eval.is_none() {
             // A new or restored simulation: no history to difference against.
             self.history = formulations::History::default();
@@ -1031,7 +1049,7 @@ impl Simulation {
         let f_tm = geo.weights.integrate(rho, w, &ev.phi_t_memory);
         let f_v = geo.weights.integrate(rho, w, &v2);
         let f_h = geo.weights.hydrostatic(rho, g);
-        let mstar = impulsive_added_mass(&geo.weights, w, rho, &ev.psi);
+        let mstar = geo.added_mass;
         let mut o = Outputs::zero(self.time);
         let kin = &geo.kin;
         for i in 0..3 {
