@@ -27,7 +27,7 @@
 
 use crate::error::{Error, Result};
 use crate::geometry::{FreeSurfaceGrid, WettedSurface};
-use crate::green::{PanelQuadrature, influence, point_source, self_normal_derivative};
+use crate::green::{PanelQuadrature, Scratch, influence, point_sources, self_normal_derivative};
 use crate::math::{Real, Vec2};
 use faer::dyn_stack::{MemBuffer, MemStack};
 use faer::linalg::lu::partial_pivoting::{factor, solve};
@@ -62,14 +62,29 @@ impl FreeSurfaceBlock {
             b.nodes[k] = Vec2::new(fs.y[k], 0.0);
             b.sources[k] = Vec2::new(fs.y[k], fs.height[k]);
         }
-        for &k in &moved {
-            for m in 0..n {
-                let (v, grad) = point_source(b.nodes[k], b.sources[m]);
-                b.g[(k, m)] = v;
-                b.gz[(k, m)] = grad.y;
-                let (v, grad) = point_source(b.nodes[m], b.sources[k]);
-                b.g[(m, k)] = v;
-                b.gz[(m, k)] = grad.y;
+        let sx: Vec<Real> = b.sources.iter().map(|p| p.x).collect();
+        let sz: Vec<Real> = b.sources.iter().map(|p| p.y).collect();
+        let nx: Vec<Real> = b.nodes.iter().map(|p| p.x).collect();
+        let nz: Vec<Real> = b.nodes.iter().map(|p| p.y).collect();
+        {
+            let (mut g, mut gx, mut gz) = (vec![0.0; n], vec![0.0; n], vec![0.0; n]);
+            for &k in &moved {
+                // Row k: the node moved (G(p_k, y_m) from the sources' side: r -> -r).
+                point_sources(b.nodes[k], &sx, &sz, &mut g, &mut gx, &mut gz);
+                for m in 0..n {
+                    b.g[(k, m)] = g[m];
+                    b.gz[(k, m)] = -gz[m];
+                }
+                // Column k: its source moved.
+                point_sources(
+                    b.sources[k],
+                    &nx,
+                    &nz,
+                    b.g.col_as_slice_mut(k),
+                    &mut gx,
+                    &mut gz,
+                );
+                b.gz.col_as_slice_mut(k).copy_from_slice(&gz);
             }
         }
         b
@@ -86,12 +101,18 @@ impl FreeSurfaceBlock {
                 .collect();
         let mut g = Mat::zeros(n, n);
         let mut gz = Mat::zeros(n, n);
-        for k in 0..n {
-            for m in 0..n {
-                let (v, grad) = point_source(nodes[k], sources[m]);
-                g[(k, m)] = v;
-                gz[(k, m)] = grad.y;
-            }
+        let nx: Vec<Real> = nodes.iter().map(|p| p.x).collect();
+        let nz: Vec<Real> = nodes.iter().map(|p| p.y).collect();
+        let mut gx = vec![0.0; n];
+        for m in 0..n {
+            point_sources(
+                sources[m],
+                &nx,
+                &nz,
+                g.col_as_slice_mut(m),
+                &mut gx,
+                gz.col_as_slice_mut(m),
+            );
         }
         Self {
             g,
@@ -179,42 +200,63 @@ impl Bvp {
         let mut body_phi = Mat::<Real>::zeros(nb, nb + nf);
         let mut dz_body = Mat::<Real>::zeros(nf, nb);
         let panels = &wetted.panels;
-        let quads: Vec<PanelQuadrature> = panels.iter().map(PanelQuadrature::new).collect();
-        for (j, (pj, qj)) in panels.iter().zip(&quads).enumerate() {
-            {
+        let bx: Vec<Real> = panels.iter().map(|p| p.mid.x).collect();
+        let bz: Vec<Real> = panels.iter().map(|p| p.mid.y).collect();
+        let fx: Vec<Real> = block.nodes.iter().map(|p| p.x).collect();
+        let fz: Vec<Real> = block.nodes.iter().map(|p| p.y).collect();
+        {
+            let mut scratch = Scratch::default();
+            let (mut s, mut gx, mut gz) = (vec![0.0; nb], vec![0.0; nb], vec![0.0; nb]);
+            for (j, pj) in panels.iter().enumerate() {
+                let qj = PanelQuadrature::new(pj);
                 let col = a.col_as_slice_mut(j);
                 let phi_col = body_phi.col_as_slice_mut(j);
+                qj.single_layer_many(
+                    pj,
+                    &bx,
+                    &bz,
+                    Some(j),
+                    &mut s,
+                    &mut gx,
+                    &mut gz,
+                    &mut scratch,
+                );
                 for (i, pi) in panels.iter().enumerate() {
                     if i == j {
                         phi_col[i] = influence(pi.mid, pj, true).s;
                         col[i] = self_normal_derivative(pj);
                     } else {
-                        let (v, grad) = qj.single_layer(pi.mid, pj);
-                        phi_col[i] = v;
-                        col[i] = grad.dot(&pi.n);
+                        phi_col[i] = s[i];
+                        col[i] = Vec2::new(gx[i], gz[i]).dot(&pi.n);
                     }
                 }
-                for (k, p) in block.nodes.iter().enumerate() {
-                    let (v, grad) = qj.single_layer(*p, pj);
-                    col[nb + k] = v;
-                    dz_body[(k, j)] = grad.y;
-                }
+                let (fs_rows, rest) = col[nb..].split_at_mut(nf);
+                let mut fgx = vec![0.0; nf];
+                qj.single_layer_many(
+                    pj,
+                    &fx,
+                    &fz,
+                    None,
+                    fs_rows,
+                    &mut fgx,
+                    dz_body.col_as_slice_mut(j),
+                    &mut scratch,
+                );
                 if nc == 1 {
-                    col[nb + nf] = pj.length;
+                    rest[0] = pj.length;
                 }
             }
-        }
-        for (m, y) in block.sources.iter().enumerate() {
-            let col = a.col_as_slice_mut(nb + m);
-            let phi_col = body_phi.col_as_slice_mut(nb + m);
-            for (i, pi) in panels.iter().enumerate() {
-                let (g, grad) = point_source(pi.mid, *y);
-                phi_col[i] = g;
-                col[i] = grad.dot(&pi.n);
-            }
-            col[nb..nb + nf].copy_from_slice(block.g.col_as_slice(m));
-            if nc == 1 {
-                col[nb + nf] = 1.0;
+            for (m, y) in block.sources.iter().enumerate() {
+                let col = a.col_as_slice_mut(nb + m);
+                let phi_col = body_phi.col_as_slice_mut(nb + m);
+                point_sources(*y, &bx, &bz, phi_col, &mut gx, &mut gz);
+                for (i, pi) in panels.iter().enumerate() {
+                    col[i] = Vec2::new(gx[i], gz[i]).dot(&pi.n);
+                }
+                col[nb..nb + nf].copy_from_slice(block.g.col_as_slice(m));
+                if nc == 1 {
+                    col[nb + nf] = 1.0;
+                }
             }
         }
         if nc == 1 {

@@ -10,6 +10,7 @@
 
 use crate::geometry::{Panel, PanelShape};
 use crate::math::{Real, Vec2, cross, gauss_legendre};
+use faer::traits::pulp::{Arch, Simd, WithSimd};
 use std::f64::consts::PI;
 use std::sync::OnceLock;
 
@@ -34,12 +35,149 @@ pub struct InfluenceGradient {
     pub d: Vec2,
 }
 
+/// The natural logarithm by the fdlibm algorithm (reduction to [sqrt(2)/2, sqrt(2)), a
+/// degree-14 odd polynomial in f / (2 + f); error below one unit in the last place), written
+/// without branches or calls so that loops over many arguments vectorise. Used for every
+/// ln r^2 of the influence coefficients. Zero, negative, subnormal, infinite and NaN arguments
+/// give NaN (a distance of zero then shows as a non-finite coefficient, as with `f64::ln`).
+#[inline(always)]
+pub fn fast_ln(x: Real) -> Real {
+    // The fdlibm constants, by their bit patterns.
+    const LN2_HI: Real = Real::from_bits(0x3fe6_2e42_fee0_0000);
+    const LN2_LO: Real = Real::from_bits(0x3dea_39ef_3579_3c76);
+    const LG1: Real = Real::from_bits(0x3fe5_5555_5555_5593);
+    const LG2: Real = Real::from_bits(0x3fd9_9999_9997_fa04);
+    const LG3: Real = Real::from_bits(0x3fd2_4924_9422_9359);
+    const LG4: Real = Real::from_bits(0x3fcc_71c5_1d8e_78af);
+    const LG5: Real = Real::from_bits(0x3fc7_4664_96cb_03de);
+    const LG6: Real = Real::from_bits(0x3fc3_9a09_d078_c69f);
+    const LG7: Real = Real::from_bits(0x3fc2_f112_df3e_5244);
+    let u = x.to_bits();
+    let hx = (u >> 32) + (0x3ff0_0000 - 0x3fe6_a09e);
+    // k = (hx >> 20) - 1023 as a double, exactly, without an integer conversion.
+    let dk =
+        Real::from_bits(0x4330_0000_0000_0000 | (hx >> 20)) - (4_503_599_627_370_496.0 + 1023.0);
+    let m = Real::from_bits((((hx & 0x000f_ffff) + 0x3fe6_a09e) << 32) | (u & 0xffff_ffff));
+    let f = m - 1.0;
+    let hfsq = 0.5 * f * f;
+    let s = f / (2.0 + f);
+    let z = s * s;
+    let w = z * z;
+    let t1 = w * (LG2 + w * (LG4 + w * LG6));
+    let t2 = z * (LG1 + w * (LG3 + w * (LG5 + w * LG7)));
+    let r = t2 + t1;
+    let v = s * (hfsq + r) + dk * LN2_LO - hfsq + f + dk * LN2_HI;
+    if (Real::MIN_POSITIVE..=Real::MAX).contains(&x) {
+        v
+    } else {
+        Real::NAN
+    }
+}
+
 /// G and grad_x G of a point source at `y`.
 #[inline]
 pub fn point_source(x: Vec2, y: Vec2) -> (Real, Vec2) {
     let r = x - y;
     let r2 = r.norm_squared();
-    (0.5 * INV_2PI * r2.ln(), r * (INV_2PI / r2))
+    (0.5 * INV_2PI * fast_ln(r2), r * (INV_2PI / r2))
+}
+
+/// [`point_source`] at the targets `(tx[i], tz[i])`, written to `g`, `gx`, `gz` (the same
+/// values, in a loop compiled for the widest SIMD instruction set of the machine; no
+/// reassociation and no fused multiply-add, so the values do not depend on it).
+pub fn point_sources(
+    y: Vec2,
+    tx: &[Real],
+    tz: &[Real],
+    g: &mut [Real],
+    gx: &mut [Real],
+    gz: &mut [Real],
+) {
+    struct Op<'a> {
+        y: Vec2,
+        tx: &'a [Real],
+        tz: &'a [Real],
+        g: &'a mut [Real],
+        gx: &'a mut [Real],
+        gz: &'a mut [Real],
+    }
+    impl WithSimd for Op<'_> {
+        type Output = ();
+        #[inline(always)]
+        fn with_simd<S: Simd>(self, _: S) {
+            let n = self.tx.len();
+            let (tx, tz) = (self.tx, &self.tz[..n]);
+            let (g, gx, gz) = (&mut self.g[..n], &mut self.gx[..n], &mut self.gz[..n]);
+            let y = self.y;
+            for i in 0..n {
+                let rx = tx[i] - y.x;
+                let rz = tz[i] - y.y;
+                let r2 = rx * rx + rz * rz;
+                g[i] = 0.5 * INV_2PI * fast_ln(r2);
+                let c = INV_2PI / r2;
+                gx[i] = rx * c;
+                gz[i] = rz * c;
+            }
+        }
+    }
+    Arch::new().dispatch(Op {
+        y,
+        tx,
+        tz,
+        g,
+        gx,
+        gz,
+    });
+}
+
+/// Adds the single-layer kernel of the points `pts` (position, weight) at the targets
+/// `(bx[t], bz[t])` to `bs`, `bgx`, `bgz`, point after point (the order of [`single_layer`]).
+fn rule_sums(
+    pts: &[(Vec2, Real)],
+    bx: &[Real],
+    bz: &[Real],
+    bs: &mut [Real],
+    bgx: &mut [Real],
+    bgz: &mut [Real],
+) {
+    struct Op<'a> {
+        pts: &'a [(Vec2, Real)],
+        bx: &'a [Real],
+        bz: &'a [Real],
+        bs: &'a mut [Real],
+        bgx: &'a mut [Real],
+        bgz: &'a mut [Real],
+    }
+    impl WithSimd for Op<'_> {
+        type Output = ();
+        #[inline(always)]
+        fn with_simd<S: Simd>(self, _: S) {
+            let m = self.bx.len();
+            let (bx, bz) = (self.bx, &self.bz[..m]);
+            let (bs, bgx, bgz) = (&mut self.bs[..m], &mut self.bgx[..m], &mut self.bgz[..m]);
+            for &(q, wt) in self.pts {
+                let c0 = 0.5 * INV_2PI;
+                let c1 = INV_2PI * wt;
+                for t in 0..m {
+                    let dx = q.x - bx[t];
+                    let dz = q.y - bz[t];
+                    let r2 = dx * dx + dz * dz;
+                    bs[t] += c0 * fast_ln(r2) * wt;
+                    let c = c1 / r2;
+                    bgx[t] += -dx * c;
+                    bgz[t] += -dz * c;
+                }
+            }
+        }
+    }
+    Arch::new().dispatch(Op {
+        pts,
+        bx,
+        bz,
+        bs,
+        bgx,
+        bgz,
+    });
 }
 
 struct Rule {
@@ -148,7 +286,10 @@ type Pair2 = Sum2<Vec2, Vec2>;
 fn kernel(x: Vec2, q: Vec2, nq: Vec2, w: Real) -> Pair {
     let d = q - x;
     let r2 = d.norm_squared();
-    Sum2(0.5 * INV_2PI * r2.ln() * w, INV_2PI * d.dot(&nq) / r2 * w)
+    Sum2(
+        0.5 * INV_2PI * fast_ln(r2) * w,
+        INV_2PI * d.dot(&nq) / r2 * w,
+    )
 }
 
 fn kernel_gradient(x: Vec2, q: Vec2, nq: Vec2, w: Real) -> Pair2 {
@@ -356,11 +497,97 @@ impl PanelQuadrature {
     }
 }
 
+/// Work space of [`PanelQuadrature::single_layer_many`].
+#[derive(Debug, Default)]
+pub struct Scratch {
+    idx: [Vec<usize>; 3],
+    x: Vec<Real>,
+    z: Vec<Real>,
+    s: Vec<Real>,
+    gx: Vec<Real>,
+    gz: Vec<Real>,
+}
+
+impl PanelQuadrature {
+    /// [`PanelQuadrature::single_layer`] at the targets `(tx[i], tz[i])` for which `skip(i)`
+    /// is false, written to `s`, `gx`, `gz` (the same values; the far targets of an arc are
+    /// grouped by rule and summed in loops that vectorise).
+    #[allow(clippy::too_many_arguments)]
+    pub fn single_layer_many(
+        &self,
+        panel: &Panel,
+        tx: &[Real],
+        tz: &[Real],
+        skip: Option<usize>,
+        s: &mut [Real],
+        gx: &mut [Real],
+        gz: &mut [Real],
+        w: &mut Scratch,
+    ) {
+        let n = tx.len();
+        if !matches!(panel.shape, PanelShape::Arc { .. }) {
+            for i in (0..n).filter(|&i| Some(i) != skip) {
+                let (v, g) = self.single_layer(Vec2::new(tx[i], tz[i]), panel);
+                s[i] = v;
+                gx[i] = g.x;
+                gz[i] = g.y;
+            }
+            return;
+        }
+        let len = self.len;
+        for v in &mut w.idx {
+            v.clear();
+        }
+        for i in (0..n).filter(|&i| Some(i) != skip) {
+            let x = Vec2::new(tx[i], tz[i]);
+            let dist = (x - self.mid).norm();
+            if dist > 1.6 * len {
+                let r = if dist > 25.0 * len {
+                    0
+                } else if dist > 6.0 * len {
+                    1
+                } else {
+                    2
+                };
+                w.idx[r].push(i);
+            } else {
+                let (v, g) = self.single_layer(x, panel);
+                s[i] = v;
+                gx[i] = g.x;
+                gz[i] = g.y;
+            }
+        }
+        for r in 0..3 {
+            let idx = &w.idx[r];
+            let m = idx.len();
+            if m == 0 {
+                continue;
+            }
+            w.x.clear();
+            w.z.clear();
+            w.x.extend(idx.iter().map(|&i| tx[i]));
+            w.z.extend(idx.iter().map(|&i| tz[i]));
+            w.s.clear();
+            w.s.resize(m, 0.0);
+            w.gx.clear();
+            w.gx.resize(m, 0.0);
+            w.gz.clear();
+            w.gz.resize(m, 0.0);
+            rule_sums(&self.rules[r], &w.x, &w.z, &mut w.s, &mut w.gx, &mut w.gz);
+            for (t, &i) in idx.iter().enumerate() {
+                s[i] = w.s[t];
+                gx[i] = w.gx[t];
+                gz[i] = w.gz[t];
+            }
+        }
+    }
+}
+
 #[inline]
 fn single_layer_kernel(x: Vec2, q: Vec2, w: Real) -> Sum2<Real, Vec2> {
     let d = q - x;
     let r2 = d.norm_squared();
-    Sum2(0.5 * INV_2PI * r2.ln() * w, -d * (INV_2PI * w / r2))
+    Sum2(0.5 * INV_2PI * fast_ln(r2) * w, -d * (INV_2PI * w / r2))
 }
 
 #[cfg(test)]
@@ -403,6 +630,63 @@ mod tests {
             assert!((i.d - d).abs() < 1e-8, "{} {}", i.d, d);
             assert!((g.s - gs).norm() < 1e-8);
             assert!((g.d - gd).norm() < 1e-7, "{} {}", g.d, gd);
+        }
+    }
+
+    #[test]
+    fn fast_ln_is_within_an_ulp_of_ln() {
+        let mut x: Real = 1e-300;
+        let mut worst: Real = 0.0;
+        while x < 1e300 {
+            for y in [x, x * 1.000_000_1, x * 0.7, x * 1.4] {
+                let e = (fast_ln(y) - y.ln()).abs();
+                let ulp = (y.ln().abs() * Real::EPSILON).max(Real::MIN_POSITIVE);
+                worst = worst.max(e / ulp);
+            }
+            x *= 1.037;
+        }
+        for k in 0..20_000 {
+            let y = 0.5 + k as Real * 5e-5;
+            let e = (fast_ln(y) - y.ln()).abs();
+            worst = worst.max(e / (y.ln().abs() * Real::EPSILON).max(1e-300));
+        }
+        assert!(worst <= 1.0, "worst error {worst} ulp");
+        assert_eq!(fast_ln(1.0), 0.0);
+        for bad in [0.0, -1.0, Real::INFINITY, Real::NAN, 1e-310] {
+            assert!(fast_ln(bad).is_nan(), "{bad}");
+        }
+    }
+
+    #[test]
+    fn many_targets_give_the_same_values_bit_for_bit() {
+        let sec = Section::circle(3.0, 0.0);
+        let pose = Pose {
+            origin: Vec2::zeros(),
+            angle: 0.0,
+        };
+        let plan = WettedSurface::plan(&sec, &pose, true, 40).unwrap();
+        let w = WettedSurface::build(&sec, &pose, true, &plan, 40).unwrap();
+        let mut tx: Vec<Real> = w.panels.iter().map(|p| p.mid.x).collect();
+        let mut tz: Vec<Real> = w.panels.iter().map(|p| p.mid.y).collect();
+        tx.extend((0..80).map(|k| 3.01 + 0.02 * (k * k) as Real));
+        tz.extend((0..80).map(|_| 0.0));
+        let n = tx.len();
+        let mut scratch = Scratch::default();
+        for (j, p) in w.panels.iter().enumerate() {
+            let q = PanelQuadrature::new(p);
+            let (mut s, mut gx, mut gz) = (vec![0.0; n], vec![0.0; n], vec![0.0; n]);
+            q.single_layer_many(p, &tx, &tz, Some(j), &mut s, &mut gx, &mut gz, &mut scratch);
+            for i in (0..n).filter(|&i| i != j) {
+                let (v, g) = single_layer(Vec2::new(tx[i], tz[i]), p);
+                assert_eq!((s[i], gx[i], gz[i]), (v, g.x, g.y), "panel {j} target {i}");
+            }
+        }
+        let y = Vec2::new(0.4, 0.3);
+        let (mut g, mut gx, mut gz) = (vec![0.0; n], vec![0.0; n], vec![0.0; n]);
+        point_sources(y, &tx, &tz, &mut g, &mut gx, &mut gz);
+        for i in 0..n {
+            let (v, d) = point_source(Vec2::new(tx[i], tz[i]), y);
+            assert_eq!((g[i], gx[i], gz[i]), (v, d.x, d.y));
         }
     }
 
