@@ -341,6 +341,38 @@ impl Bvp {
         Ok(out)
     }
 
+    /// dphi/dz at the free-surface nodes of several solutions, in one product per block.
+    pub fn dz_free_surface_many(
+        &self,
+        sols: &[&Solution],
+        block: &FreeSurfaceBlock,
+    ) -> Vec<Vec<Real>> {
+        let k = sols.len();
+        let (nb, nf) = (self.nb, self.nf);
+        let sigma = Mat::<Real>::from_fn(nb, k, |i, c| sols[c].sigma[i]);
+        let q = Mat::<Real>::from_fn(nf, k, |i, c| sols[c].sources[i]);
+        let mut out = Mat::<Real>::zeros(nf, k);
+        if nf > 0 {
+            matmul(
+                out.as_mut(),
+                Accum::Replace,
+                self.dz_body.as_ref(),
+                sigma.as_ref(),
+                1.0,
+                Par::Seq,
+            );
+            matmul(
+                out.as_mut(),
+                Accum::Add,
+                block.gz.as_ref(),
+                q.as_ref(),
+                1.0,
+                Par::Seq,
+            );
+        }
+        (0..k).map(|c| out.col_as_slice(c).to_vec()).collect()
+    }
+
     /// dphi/dz at the free-surface nodes of a solution.
     pub fn dz_free_surface(&self, sol: &Solution, block: &FreeSurfaceBlock) -> Vec<Real> {
         let mut out = vec![0.0; self.nf];

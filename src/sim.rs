@@ -170,6 +170,9 @@ pub struct StageTimes {
     pub solves: Duration,
     /// Tangential derivatives and the phi_t body condition.
     pub derivatives: Duration,
+    /// The part of `derivatives` spent on the phi_t body condition and the free-surface value
+    /// of phi_t (needed only for the acceleration potential).
+    pub acceleration_derivatives: Duration,
     /// The part of `solves` spent on phi_t^M and psi_1..3 (the acceleration potential).
     pub acceleration_solves: Duration,
     /// Pressure integration.
@@ -891,7 +894,10 @@ impl Simulation {
             )?
             .into_iter();
         let psi: [Solution; 3] = std::array::from_fn(|_| sols.next().expect("three solutions"));
-        let psi_z = std::array::from_fn(|i| bvp.dz_free_surface(&psi[i], &block));
+        let mut dz = bvp
+            .dz_free_surface_many(&[&psi[0], &psi[1], &psi[2]], &block)
+            .into_iter();
+        let psi_z = std::array::from_fn(|_| dz.next().expect("three columns"));
         let bodies = [
             psi[0].body.clone(),
             psi[1].body.clone(),
@@ -935,6 +941,7 @@ impl Simulation {
         let phi_z = geo.bvp.dz_free_surface(&sol, &geo.block);
         let t1 = Instant::now();
         let flow = BodyFlow::new(w, sol.body.clone(), b);
+        let t1b = Instant::now();
         let form = self.config.solver.formulation;
         let bm = formulations::memory_neumann(form, w, kin, &flow)?;
         let mut dir_t: Vec<Real> = zeta
@@ -980,6 +987,7 @@ impl Simulation {
         self.profile.solves += (t1 - t0) + (t3 - t2);
         self.profile.acceleration_solves += t3 - t2;
         self.profile.derivatives += t2 - t1;
+        self.profile.acceleration_derivatives += t2 - t1b;
         let mut memory = mem.body;
         let psi = [
             geo.psi[0].body.clone(),
