@@ -20,15 +20,25 @@ pub struct StepCost {
     pub fs_nodes: usize,
     /// Per stage: assembly, factorisation, solves, derivatives, forces, free surface.
     pub stages: [Duration; 6],
-    /// The part of the solves spent on phi_t^M and psi (the acceleration potential).
+    /// The part of the solves and derivatives spent on the acceleration potential: phi_t^M and
+    /// psi solves, the phi_t body condition.
     pub acceleration: Duration,
     /// Whole step, wall time.
     pub step: Duration,
-    /// One faer LU of the step's matrix.
+    /// One faer LU of the step's matrix (`partial_piv_lu`, the faster of faer's sequential and
+    /// multi-threaded runs).
     pub lu: Duration,
     /// Simulated seconds per wall second.
     pub realtime_factor: f64,
+    /// The internal time step used \[s].
+    pub dt: f64,
+    /// The stability limit of the free-surface time stepping on this grid \[s].
+    pub stable_step: f64,
 }
+
+/// Batches of timed steps; the batch with the least wall time is reported (the machine may be
+/// shared: other jobs only ever add time).
+const BATCHES: u32 = 5;
 
 /// Measure `steps` steps of the paper's forced heave with `body_panels` panels and the free
 /// surface scaled with them (25 nodes per wavelength at 150 panels).
@@ -54,23 +64,41 @@ pub fn step_cost(body_panels: usize, steps: u32) -> Result<StepCost> {
     for k in 1..=5 {
         sim.step_to(k as f64 * dt)?;
     }
-    let p0 = sim.profile();
-    let t0 = Instant::now();
-    for k in 6..(6 + steps) {
-        sim.step_to(k as f64 * dt)?;
+    let per_batch = steps.div_ceil(BATCHES).max(1);
+    let mut k = 6;
+    let mut best: Option<(Duration, crate::sim::StageTimes, crate::sim::StageTimes)> = None;
+    for _ in 0..BATCHES {
+        let p0 = sim.profile();
+        let t0 = Instant::now();
+        for _ in 0..per_batch {
+            sim.step_to(k as f64 * dt)?;
+            k += 1;
+        }
+        let e = t0.elapsed();
+        if best.as_ref().is_none_or(|b| e < b.0) {
+            best = Some((e, p0, sim.profile()));
+        }
     }
-    let step = t0.elapsed() / steps;
-    let p1 = sim.profile();
-    let per = |a: Duration, b: Duration| (a - b) / steps;
+    let (elapsed, p0, p1) = best.expect("at least one batch");
+    let step = elapsed / per_batch;
+    let per = |a: Duration, b: Duration| (a - b) / per_batch;
     let kin = sim.kinematics(sim.time());
     let geo = sim.build_geometry(kin)?;
     let asm = Bvp::assemble(&geo.wetted, &geo.fs, &geo.block)?;
     let reps = (20_000_000 / (asm.matrix.nrows().pow(3) as u64 / 10 + 1)).clamp(3, 50) as u32;
-    let tl = Instant::now();
-    for _ in 0..reps {
-        std::hint::black_box(asm.matrix.partial_piv_lu());
+    let global = faer::get_global_parallelism();
+    let mut lu = Duration::MAX;
+    for par in [faer::Par::Seq, global] {
+        faer::set_global_parallelism(par);
+        for _ in 0..BATCHES {
+            let tl = Instant::now();
+            for _ in 0..reps {
+                std::hint::black_box(asm.matrix.partial_piv_lu());
+            }
+            lu = lu.min(tl.elapsed() / reps);
+        }
     }
-    let lu = tl.elapsed() / reps;
+    faer::set_global_parallelism(global);
     Ok(StepCost {
         body_panels,
         wetted: geo.wetted.len(),
@@ -83,10 +111,13 @@ pub fn step_cost(body_panels: usize, steps: u32) -> Result<StepCost> {
             per(p1.forces, p0.forces),
             per(p1.free_surface, p0.free_surface),
         ],
-        acceleration: per(p1.acceleration_solves, p0.acceleration_solves),
+        acceleration: per(p1.acceleration_solves, p0.acceleration_solves)
+            + per(p1.acceleration_derivatives, p0.acceleration_derivatives),
         step,
         lu,
         realtime_factor: dt / step.as_secs_f64(),
+        dt,
+        stable_step: sim.stable_step(),
     })
 }
 
@@ -117,6 +148,8 @@ fn exponent(points: &[(f64, f64)]) -> f64 {
 /// object.
 pub fn run(json: bool, sweep: &[usize]) -> Result<String> {
     let paper = step_cost(150, 100)?;
+    // Peak resident memory of the paper's case (before the sweep's larger matrices).
+    let memory = peak_memory();
     let mut points = Vec::new();
     let mut rows = Vec::new();
     for &n in sweep {
@@ -131,18 +164,23 @@ pub fn run(json: bool, sweep: &[usize]) -> Result<String> {
     };
     let ms = |d: Duration| d.as_secs_f64() * 1e3;
     let step = paper.step.as_secs_f64();
-    let extra = paper.acceleration.as_secs_f64() + paper.stages[3].as_secs_f64();
+    let extra = paper.acceleration.as_secs_f64();
     let accel_over_velocity = step / (step - extra);
-    let memory = peak_memory();
+    // The same step cost at the communication step T/50 (the work of a step does not
+    // depend on its length).
+    let rtf_t50 = 2.0 * std::f64::consts::PI / 1.6 / 50.0 / step;
     if json {
         return Ok(format!(
-            "{{\"step_over_lu\": {}, \"cost_exponent\": {}, \"accpot_over_velocity_only\": {}, \"equal_accuracy_speedup\": null, \"realtime_factor\": {}, \"fmu_over_library\": null, \"step_ms\": {}, \"lu_ms\": {}, \"peak_memory_bytes\": {}, \"not_measured\": \"equal_accuracy_speedup and fmu_over_library are measured by examples/convergence.rs and tests/python, not here\"}}\n",
+            "{{\"step_over_lu\": {}, \"cost_exponent\": {}, \"accpot_over_velocity_only\": {}, \"equal_accuracy_speedup\": null, \"realtime_factor\": {}, \"fmu_over_library\": null, \"step_ms\": {}, \"lu_ms\": {}, \"dt_s\": {}, \"stable_step_s\": {}, \"realtime_factor_at_t_over_50\": {}, \"peak_memory_bytes\": {}, \"not_measured\": \"equal_accuracy_speedup and fmu_over_library are measured by examples/convergence.rs and tests/python, not here\"}}\n",
             json_number(step / paper.lu.as_secs_f64()),
             json_number(slope),
             json_number(accel_over_velocity),
             json_number(paper.realtime_factor),
             json_number(ms(paper.step)),
             json_number(ms(paper.lu)),
+            json_number(paper.dt),
+            json_number(paper.stable_step),
+            json_number(rtf_t50),
             memory
                 .map(|m| m.to_string())
                 .unwrap_or_else(|| "null".into()),
@@ -164,13 +202,16 @@ pub fn run(json: bool, sweep: &[usize]) -> Result<String> {
         s += &format!("  {n:<16}{:>9.3} ms\n", ms(t));
     }
     s += &format!(
-        "  whole step      {:>9.3} ms; one LU {:.3} ms; step / LU = {:.2}\n  acceleration potential (phi_t^M, psi solves and the phi_t body condition): {:.3} ms, step / step without it = {:.3}\n  real-time factor {:.1}; peak memory {}\n",
+        "  whole step      {:>9.3} ms; one LU {:.3} ms; step / LU = {:.2}\n  acceleration potential (phi_t^M, psi solves and the phi_t body condition): {:.3} ms, step / step without it = {:.3}\n  real-time factor {:.1} at the step {:.4} s ({:.1} at T/50); free-surface stability limit {:.4} s; peak memory {}\n",
         ms(paper.step),
         ms(paper.lu),
         step / paper.lu.as_secs_f64(),
         extra * 1e3,
         accel_over_velocity,
         paper.realtime_factor,
+        paper.dt,
+        rtf_t50,
+        paper.stable_step,
         memory
             .map(|m| format!("{:.1} MiB", m as f64 / 1048576.0))
             .unwrap_or_else(|| "n/a".into())
