@@ -169,9 +169,11 @@ pub fn run(json: bool, sweep: &[usize]) -> Result<String> {
     // The same step cost at the communication step T/50 (the work of a step does not
     // depend on its length).
     let rtf_t50 = 2.0 * std::f64::consts::PI / 1.6 / 50.0 / step;
+    // And at the coarsest stable step (99% of the free-surface stability limit).
+    let rtf_stable = 0.99 * paper.stable_step / step;
     if json {
         return Ok(format!(
-            "{{\"step_over_lu\": {}, \"cost_exponent\": {}, \"accpot_over_velocity_only\": {}, \"equal_accuracy_speedup\": null, \"realtime_factor\": {}, \"fmu_over_library\": null, \"step_ms\": {}, \"lu_ms\": {}, \"dt_s\": {}, \"stable_step_s\": {}, \"realtime_factor_at_t_over_50\": {}, \"peak_memory_bytes\": {}, \"not_measured\": \"equal_accuracy_speedup and fmu_over_library are measured by examples/convergence.rs and tests/python, not here\"}}\n",
+            "{{\"step_over_lu\": {}, \"cost_exponent\": {}, \"accpot_over_velocity_only\": {}, \"equal_accuracy_speedup\": null, \"realtime_factor\": {}, \"fmu_over_library\": null, \"step_ms\": {}, \"lu_ms\": {}, \"dt_s\": {}, \"stable_step_s\": {}, \"realtime_factor_at_t_over_50\": {}, \"realtime_factor_at_stability_limit\": {}, \"peak_memory_bytes\": {}, \"not_measured\": \"equal_accuracy_speedup and fmu_over_library are measured by examples/convergence.rs and tests/python, not here\"}}\n",
             json_number(step / paper.lu.as_secs_f64()),
             json_number(slope),
             json_number(accel_over_velocity),
@@ -181,6 +183,7 @@ pub fn run(json: bool, sweep: &[usize]) -> Result<String> {
             json_number(paper.dt),
             json_number(paper.stable_step),
             json_number(rtf_t50),
+            json_number(rtf_stable),
             memory
                 .map(|m| m.to_string())
                 .unwrap_or_else(|| "null".into()),
@@ -202,7 +205,7 @@ pub fn run(json: bool, sweep: &[usize]) -> Result<String> {
         s += &format!("  {n:<16}{:>9.3} ms\n", ms(t));
     }
     s += &format!(
-        "  whole step      {:>9.3} ms; one LU {:.3} ms; step / LU = {:.2}\n  acceleration potential (phi_t^M, psi solves and the phi_t body condition): {:.3} ms, step / step without it = {:.3}\n  real-time factor {:.1} at the step {:.4} s ({:.1} at T/50); free-surface stability limit {:.4} s; peak memory {}\n",
+        "  whole step      {:>9.3} ms; one LU {:.3} ms; step / LU = {:.2}\n  acceleration potential (phi_t^M, psi solves and the phi_t body condition): {:.3} ms, step / step without it = {:.3}\n  real-time factor {:.1} at the step {:.4} s ({:.1} at T/50, {:.1} at 0.99 x the free-surface stability limit {:.4} s); peak memory {}\n",
         ms(paper.step),
         ms(paper.lu),
         step / paper.lu.as_secs_f64(),
@@ -211,6 +214,7 @@ pub fn run(json: bool, sweep: &[usize]) -> Result<String> {
         paper.realtime_factor,
         paper.dt,
         rtf_t50,
+        rtf_stable,
         paper.stable_step,
         memory
             .map(|m| format!("{:.1} MiB", m as f64 / 1048576.0))
