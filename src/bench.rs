@@ -30,6 +30,9 @@ pub struct StepCost {
     pub lu: Duration,
     /// Simulated seconds per wall second.
     pub realtime_factor: f64,
+    /// Whole step and one LU in this thread's time on the CPU (from /proc, Linux), which leaves
+    /// out the time other jobs held the core: the fairer cost on a shared machine.
+    pub cpu: Option<(Duration, Duration)>,
     /// The internal time step used \[s].
     pub dt: f64,
     /// The stability limit of the free-surface time stepping on this grid \[s].
@@ -39,6 +42,13 @@ pub struct StepCost {
 /// Batches of timed steps; the batch with the least wall time is reported (the machine may be
 /// shared: other jobs only ever add time).
 const BATCHES: u32 = 5;
+
+/// This thread's time on the CPU so far, from /proc/thread-self/schedstat (Linux), if available.
+pub fn thread_cpu_time() -> Option<Duration> {
+    let s = std::fs::read_to_string("/proc/thread-self/schedstat").ok()?;
+    let ns: u64 = s.split_whitespace().next()?.parse().ok()?;
+    Some(Duration::from_nanos(ns))
+}
 
 /// Measure `steps` steps of the paper's forced heave with `body_panels` panels and the free
 /// surface scaled with them (25 nodes per wavelength at 150 panels).
@@ -67,14 +77,20 @@ pub fn step_cost(body_panels: usize, steps: u32) -> Result<StepCost> {
     let per_batch = steps.div_ceil(BATCHES).max(1);
     let mut k = 6;
     let mut best: Option<(Duration, crate::sim::StageTimes, crate::sim::StageTimes)> = None;
+    let mut cpu_step: Option<Duration> = None;
     for _ in 0..BATCHES {
         let p0 = sim.profile();
+        let c0 = thread_cpu_time();
         let t0 = Instant::now();
         for _ in 0..per_batch {
             sim.step_to(k as f64 * dt)?;
             k += 1;
         }
         let e = t0.elapsed();
+        if let (Some(c0), Some(c1)) = (c0, thread_cpu_time()) {
+            let c = (c1 - c0) / per_batch;
+            cpu_step = Some(cpu_step.map_or(c, |b| b.min(c)));
+        }
         if best.as_ref().is_none_or(|b| e < b.0) {
             best = Some((e, p0, sim.profile()));
         }
@@ -88,14 +104,21 @@ pub fn step_cost(body_panels: usize, steps: u32) -> Result<StepCost> {
     let reps = (20_000_000 / (asm.matrix.nrows().pow(3) as u64 / 10 + 1)).clamp(3, 50) as u32;
     let global = faer::get_global_parallelism();
     let mut lu = Duration::MAX;
+    let mut cpu_lu: Option<Duration> = None;
     for par in [faer::Par::Seq, global] {
         faer::set_global_parallelism(par);
         for _ in 0..BATCHES {
+            let c0 = thread_cpu_time();
             let tl = Instant::now();
             for _ in 0..reps {
                 std::hint::black_box(asm.matrix.partial_piv_lu());
             }
             lu = lu.min(tl.elapsed() / reps);
+            // Threads other than this one are not counted: only the sequential run is comparable.
+            if let (faer::Par::Seq, Some(c0), Some(c1)) = (par, c0, thread_cpu_time()) {
+                let c = (c1 - c0) / reps;
+                cpu_lu = Some(cpu_lu.map_or(c, |b| b.min(c)));
+            }
         }
     }
     faer::set_global_parallelism(global);
@@ -116,6 +139,7 @@ pub fn step_cost(body_panels: usize, steps: u32) -> Result<StepCost> {
         step,
         lu,
         realtime_factor: dt / step.as_secs_f64(),
+        cpu: cpu_step.zip(cpu_lu),
         dt,
         stable_step: sim.stable_step(),
     })
@@ -171,9 +195,18 @@ pub fn run(json: bool, sweep: &[usize]) -> Result<String> {
     let rtf_t50 = 2.0 * std::f64::consts::PI / 1.6 / 50.0 / step;
     // And at the coarsest stable step (99% of the free-surface stability limit).
     let rtf_stable = 0.99 * paper.stable_step / step;
+    let cpu = paper.cpu.map(|(st, lu)| {
+        (
+            st.as_secs_f64(),
+            lu.as_secs_f64(),
+            st.as_secs_f64() / lu.as_secs_f64(),
+            paper.dt / st.as_secs_f64(),
+        )
+    });
+    let opt = |v: Option<f64>| v.map_or_else(|| "null".to_string(), json_number);
     if json {
         return Ok(format!(
-            "{{\"step_over_lu\": {}, \"cost_exponent\": {}, \"accpot_over_velocity_only\": {}, \"equal_accuracy_speedup\": null, \"realtime_factor\": {}, \"fmu_over_library\": null, \"step_ms\": {}, \"lu_ms\": {}, \"dt_s\": {}, \"stable_step_s\": {}, \"realtime_factor_at_t_over_50\": {}, \"realtime_factor_at_stability_limit\": {}, \"peak_memory_bytes\": {}, \"not_measured\": \"equal_accuracy_speedup and fmu_over_library are measured by examples/convergence.rs and tests/python, not here\"}}\n",
+            "{{\"step_over_lu\": {}, \"cost_exponent\": {}, \"accpot_over_velocity_only\": {}, \"equal_accuracy_speedup\": null, \"realtime_factor\": {}, \"fmu_over_library\": null, \"step_ms\": {}, \"lu_ms\": {}, \"dt_s\": {}, \"stable_step_s\": {}, \"realtime_factor_at_t_over_50\": {}, \"realtime_factor_at_stability_limit\": {}, \"step_cpu_ms\": {}, \"lu_cpu_ms\": {}, \"step_over_lu_cpu\": {}, \"realtime_factor_cpu\": {}, \"peak_memory_bytes\": {}, \"not_measured\": \"equal_accuracy_speedup and fmu_over_library are measured by examples/convergence.rs and tests/python, not here\"}}\n",
             json_number(step / paper.lu.as_secs_f64()),
             json_number(slope),
             json_number(accel_over_velocity),
@@ -184,6 +217,10 @@ pub fn run(json: bool, sweep: &[usize]) -> Result<String> {
             json_number(paper.stable_step),
             json_number(rtf_t50),
             json_number(rtf_stable),
+            opt(cpu.map(|c| c.0 * 1e3)),
+            opt(cpu.map(|c| c.1 * 1e3)),
+            opt(cpu.map(|c| c.2)),
+            opt(cpu.map(|c| c.3)),
             memory
                 .map(|m| m.to_string())
                 .unwrap_or_else(|| "null".into()),
@@ -220,6 +257,13 @@ pub fn run(json: bool, sweep: &[usize]) -> Result<String> {
             .map(|m| format!("{:.1} MiB", m as f64 / 1048576.0))
             .unwrap_or_else(|| "n/a".into())
     );
+    if let Some((st, lu, ratio, rtf)) = cpu {
+        s += &format!(
+            "  on-CPU time of this thread (without the time other jobs held the core): step {:.3} ms, one sequential LU {:.3} ms, step / LU = {ratio:.2}, real-time factor {rtf:.1}\n",
+            st * 1e3,
+            lu * 1e3
+        );
+    }
     s += "\nsweep (body_panels,wetted,fs_nodes,unknowns,step_ms,lu_ms,assembly_ms,factorisation_ms,solves_ms)\n";
     for c in &rows {
         s += &format!(
