@@ -931,47 +931,94 @@ impl Simulation {
         let w = &geo.wetted;
         let kin = &geo.kin;
         let g = self.config.fluid.gravity;
+        let form = self.config.solver.formulation;
+        let kang = form == Formulation::Kang;
         let t0 = Instant::now();
         let b = phi_neumann(w, kin);
-        let sol = geo
-            .bvp
-            .solve(&[&b], &[Some(phi_fs)])?
-            .pop()
-            .expect("one solution");
-        let phi_z = geo.bvp.dz_free_surface(&sol, &geo.block);
-        let t1 = Instant::now();
-        let flow = BodyFlow::new(w, sol.body.clone(), b);
-        let t1b = Instant::now();
-        let form = self.config.solver.formulation;
-        let bm = formulations::memory_neumann(form, w, kin, &flow)?;
         let mut dir_t: Vec<Real> = zeta
             .iter()
             .zip(phi_fs)
             .zip(&geo.fs.nu)
             .map(|((z, p), nu)| -g * z - nu * p)
             .collect();
-        if form == Formulation::Kang {
+        // phi, and (except for Kang's formulation, whose free-surface value needs phi first) the
+        // part of phi_t^M with its free-surface value and no body data, in one back-substitution.
+        let (sol, phi_z, mem_fs) = if kang {
+            let sol = geo
+                .bvp
+                .solve(&[&b], &[Some(phi_fs)])?
+                .pop()
+                .expect("one solution");
+            let phi_z = geo.bvp.dz_free_surface(&sol, &geo.block);
+            (sol, phi_z, None)
+        } else {
+            let zero = vec![0.0; w.len()];
+            let mut two = geo
+                .bvp
+                .solve(&[&b, &zero], &[Some(phi_fs), Some(&dir_t)])?
+                .into_iter();
+            let sol = two.next().expect("two solutions");
+            (sol, Vec::new(), two.next())
+        };
+        let t1 = Instant::now();
+        let flow = BodyFlow::new(w, sol.body.clone(), b);
+        let t1b = Instant::now();
+        let bm = formulations::memory_neumann(form, w, kin, &flow)?;
+        if kang {
             // The unknown is d^B phi/dt: its free-surface value is phi_t + V . grad phi.
             formulations::kang_free_surface_value(&geo.fs, kin, phi_fs, &phi_z, &mut dir_t);
         }
         let t2 = Instant::now();
         // The memory part of phi_t is the one problem of the step that needs the velocity
         // potential; psi_1..3 come with the geometry.
-        let mut mem = geo
-            .bvp
-            .solve(&[&bm], &[Some(&dir_t)])?
-            .pop()
-            .expect("one solution");
-        if form == Formulation::Kang {
+        let mut mem = match mem_fs {
+            None => geo
+                .bvp
+                .solve(&[&bm], &[Some(&dir_t)])?
+                .pop()
+                .expect("one solution"),
+            Some(mut m) => {
+                let v = geo.bvp.solve(&[&bm], &[None])?.pop().expect("one solution");
+                for (x, y) in m
+                    .body
+                    .iter_mut()
+                    .chain(m.sigma.iter_mut())
+                    .chain(m.sources.iter_mut())
+                    .zip(v.body.iter().chain(&v.sigma).chain(&v.sources))
+                {
+                    *x += y;
+                }
+                m.constant += v.constant;
+                m
+            }
+        };
+        if kang {
             let conv = formulations::kang_body_convection(w, kin, &flow);
             for (x, c) in mem.body.iter_mut().zip(&conv) {
                 *x -= c;
             }
         }
         let acc = self.accelerations(geo, kin, &flow, &mem)?;
+        // dphi/dz and dphi_t^M/dz in one product (two columns cost no more than one). The
+        // product is counted with the velocity potential's solves: a step without phi_t would
+        // need it for dphi/dz alone.
+        let tz = Instant::now();
+        let (phi_z, mut phi_tz) = if kang {
+            let mz = geo.bvp.dz_free_surface(&mem, &geo.block);
+            (phi_z, mz)
+        } else {
+            let mut dz = geo
+                .bvp
+                .dz_free_surface_many(&[&sol, &mem], &geo.block)
+                .into_iter();
+            (
+                dz.next().expect("two columns"),
+                dz.next().expect("two columns"),
+            )
+        };
+        let tz1 = Instant::now();
         // phi_t = phi_t^M + sum_j a_j psi_j, on the body and in dphi_t/dz on the free surface.
         let mut phi_t = mem.body.clone();
-        let mut phi_tz = geo.bvp.dz_free_surface(&mem, &geo.block);
         for j in 0..3 {
             for (x, y) in phi_t.iter_mut().zip(&geo.psi[j].body) {
                 *x += acc[j] * y;
@@ -980,12 +1027,13 @@ impl Simulation {
                 *x += acc[j] * y;
             }
         }
-        if form == Formulation::Kang {
+        if kang {
             formulations::kang_free_surface_dz(&geo.fs, kin, phi_fs, &phi_z, &mut phi_tz);
         }
         let t3 = Instant::now();
+        let fused = if kang { Duration::ZERO } else { tz1 - tz };
         self.profile.solves += (t1 - t0) + (t3 - t2);
-        self.profile.acceleration_solves += t3 - t2;
+        self.profile.acceleration_solves += (t3 - t2) - fused;
         self.profile.derivatives += t2 - t1;
         self.profile.acceleration_derivatives += t2 - t1b;
         let mut memory = mem.body;
