@@ -101,7 +101,9 @@ pub fn step_cost(body_panels: usize, steps: u32) -> Result<StepCost> {
     let kin = sim.kinematics(sim.time());
     let geo = sim.build_geometry(kin)?;
     let asm = Bvp::assemble(&geo.wetted, &geo.fs, &geo.block)?;
-    let reps = (20_000_000 / (asm.matrix.nrows().pow(3) as u64 / 10 + 1)).clamp(3, 50) as u32;
+    // About 0.1 s per batch (an LU of 348 unknowns takes about 1 ms): the thread's CPU time is
+    // updated at scheduler ticks, so a batch must span many of them.
+    let reps = (100_000_000_000 / (asm.matrix.nrows().pow(3) as u64 * 30 + 1)).clamp(3, 200) as u32;
     let global = faer::get_global_parallelism();
     let mut lu = Duration::MAX;
     let mut cpu_lu: Option<Duration> = None;
@@ -171,7 +173,7 @@ fn exponent(points: &[(f64, f64)]) -> f64 {
 /// Run the benchmark: the paper's resolution and a sweep of resolutions; a table, or one JSON
 /// object.
 pub fn run(json: bool, sweep: &[usize]) -> Result<String> {
-    let paper = step_cost(150, 100)?;
+    let paper = step_cost(150, 300)?;
     // Peak resident memory of the paper's case (before the sweep's larger matrices).
     let memory = peak_memory();
     let mut points = Vec::new();
