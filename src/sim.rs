@@ -873,7 +873,8 @@ impl Simulation {
                 }
             }
         }
-        let block = if fs.moved_from(&self.fs) {
+        // Rows and columns of nodes that moved or whose sources were lowered are recomputed.
+        let block = if fs.moved_from(&self.fs) || fs.height != self.fs.height {
             Arc::new(self.block.updated(&fs))
         } else {
             self.block.clone()
