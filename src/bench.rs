@@ -1,6 +1,14 @@
 //! Benchmarks that print (never timed tests): the cost of a time step by stage, its ratio to one
 //! LU factorisation, how the cost grows with the problem size, the real-time factor and the
 //! peak memory. `accpot bench [--json]` and `cargo run --release --example bench` run them.
+//!
+//! Every figure is from one run. Steps and LUs are timed in five batches and the fastest batch
+//! is reported (other jobs on a shared machine only add time), in wall time and in the thread's
+//! own time on the CPU. The step with the acceleration potential over the step without it is
+//! `step / (step - a)`, `a` the time spent on what only the acceleration potential needs: the
+//! psi_i and phi_t^M solves with their free-surface derivatives and M*, and the phi_t body
+//! condition. The real-time factor is given at the configured step (`solver.step`, 0.05 s), and
+//! with the same cost per step at T/50 and at 0.99 x the free-surface stability limit.
 
 use crate::bvp::Bvp;
 use crate::config::Config;
