@@ -20,13 +20,20 @@
 //! phi, the memory part of phi_t and the three unit-acceleration potentials psi_i are all
 //! problems of this form with the same matrix: it is factorised once per geometry (faer partial
 //! pivoting LU) and every right-hand side is a back-substitution.
+//!
+//! All dense linear algebra here runs on the calling thread (`Par::Seq`): at these sizes (a few
+//! hundred unknowns) faer's thread pool costs more than it saves, and on a shared machine it
+//! halves the speed of one LU (see the speed section of `docs/method.md`).
 
 use crate::error::{Error, Result};
 use crate::geometry::{FreeSurfaceGrid, WettedSurface};
-use crate::green::{influence, point_source, self_normal_derivative, single_layer};
+use crate::green::{PanelQuadrature, Scratch, influence, point_sources, self_normal_derivative};
 use crate::math::{Real, Vec2};
-use faer::Mat;
-use faer::linalg::solvers::{PartialPivLu, Solve};
+use faer::dyn_stack::{MemBuffer, MemStack};
+use faer::linalg::lu::partial_pivoting::{factor, solve};
+use faer::linalg::matmul::matmul;
+use faer::perm::PermRef;
+use faer::{Accum, Mat, MatMut, MatRef, Par};
 
 /// Influences among the free-surface nodes and sources: they depend only on the grid, which stays
 /// put, so they are computed once.
@@ -55,14 +62,29 @@ impl FreeSurfaceBlock {
             b.nodes[k] = Vec2::new(fs.y[k], 0.0);
             b.sources[k] = Vec2::new(fs.y[k], fs.height[k]);
         }
-        for &k in &moved {
-            for m in 0..n {
-                let (v, grad) = point_source(b.nodes[k], b.sources[m]);
-                b.g[(k, m)] = v;
-                b.gz[(k, m)] = grad.y;
-                let (v, grad) = point_source(b.nodes[m], b.sources[k]);
-                b.g[(m, k)] = v;
-                b.gz[(m, k)] = grad.y;
+        let sx: Vec<Real> = b.sources.iter().map(|p| p.x).collect();
+        let sz: Vec<Real> = b.sources.iter().map(|p| p.y).collect();
+        let nx: Vec<Real> = b.nodes.iter().map(|p| p.x).collect();
+        let nz: Vec<Real> = b.nodes.iter().map(|p| p.y).collect();
+        {
+            let (mut g, mut gx, mut gz) = (vec![0.0; n], vec![0.0; n], vec![0.0; n]);
+            for &k in &moved {
+                // Row k: the node moved (G(p_k, y_m) from the sources' side: r -> -r).
+                point_sources(b.nodes[k], &sx, &sz, &mut g, &mut gx, &mut gz);
+                for m in 0..n {
+                    b.g[(k, m)] = g[m];
+                    b.gz[(k, m)] = -gz[m];
+                }
+                // Column k: its source moved.
+                point_sources(
+                    b.sources[k],
+                    &nx,
+                    &nz,
+                    b.g.col_as_slice_mut(k),
+                    &mut gx,
+                    &mut gz,
+                );
+                b.gz.col_as_slice_mut(k).copy_from_slice(&gz);
             }
         }
         b
@@ -79,12 +101,18 @@ impl FreeSurfaceBlock {
                 .collect();
         let mut g = Mat::zeros(n, n);
         let mut gz = Mat::zeros(n, n);
-        for k in 0..n {
-            for m in 0..n {
-                let (v, grad) = point_source(nodes[k], sources[m]);
-                g[(k, m)] = v;
-                gz[(k, m)] = grad.y;
-            }
+        let nx: Vec<Real> = nodes.iter().map(|p| p.x).collect();
+        let nz: Vec<Real> = nodes.iter().map(|p| p.y).collect();
+        let mut gx = vec![0.0; n];
+        for m in 0..n {
+            point_sources(
+                sources[m],
+                &nx,
+                &nz,
+                g.col_as_slice_mut(m),
+                &mut gx,
+                gz.col_as_slice_mut(m),
+            );
         }
         Self {
             g,
@@ -101,7 +129,7 @@ pub struct Bvp {
     nb: usize,
     nf: usize,
     nc: usize,
-    lu: PartialPivLu<Real>,
+    lu: Lu,
     /// phi at the body midpoints from the strengths (nb x (nb + nf)).
     body_phi: Mat<Real>,
     /// dphi/dz at the free-surface nodes from the body strengths (nf x nb).
@@ -146,7 +174,7 @@ impl Bvp {
 
     /// Factorise an assembled system.
     pub fn factorise(asm: Assembly) -> Self {
-        let lu = asm.matrix.partial_piv_lu();
+        let lu = Lu::new(asm.matrix);
         Self {
             nb: asm.nb,
             nf: asm.nf,
@@ -157,7 +185,8 @@ impl Bvp {
         }
     }
 
-    /// Assemble the influence matrix and the evaluation operators.
+    /// Assemble the influence matrix and the evaluation operators. The matrices are column-major
+    /// and are filled column by column; the free-surface block is copied from `block`.
     pub fn assemble(
         wetted: &WettedSurface,
         fs: &FreeSurfaceGrid,
@@ -169,46 +198,71 @@ impl Bvp {
         let n = nb + nf + nc;
         let mut a = Mat::<Real>::zeros(n, n);
         let mut body_phi = Mat::<Real>::zeros(nb, nb + nf);
+        let mut dz_body = Mat::<Real>::zeros(nf, nb);
         let panels = &wetted.panels;
-        for (i, pi) in panels.iter().enumerate() {
+        let bx: Vec<Real> = panels.iter().map(|p| p.mid.x).collect();
+        let bz: Vec<Real> = panels.iter().map(|p| p.mid.y).collect();
+        let fx: Vec<Real> = block.nodes.iter().map(|p| p.x).collect();
+        let fz: Vec<Real> = block.nodes.iter().map(|p| p.y).collect();
+        {
+            let mut scratch = Scratch::default();
+            let (mut s, mut gx, mut gz) = (vec![0.0; nb], vec![0.0; nb], vec![0.0; nb]);
             for (j, pj) in panels.iter().enumerate() {
-                let self_panel = i == j;
-                if self_panel {
-                    body_phi[(i, j)] = influence(pi.mid, pj, true).s;
-                    a[(i, j)] = self_normal_derivative(pj);
-                } else {
-                    let (v, grad) = single_layer(pi.mid, pj);
-                    body_phi[(i, j)] = v;
-                    a[(i, j)] = grad.dot(&pi.n);
+                let qj = PanelQuadrature::new(pj);
+                let col = a.col_as_slice_mut(j);
+                let phi_col = body_phi.col_as_slice_mut(j);
+                qj.single_layer_many(
+                    pj,
+                    &bx,
+                    &bz,
+                    Some(j),
+                    &mut s,
+                    &mut gx,
+                    &mut gz,
+                    &mut scratch,
+                );
+                for (i, pi) in panels.iter().enumerate() {
+                    if i == j {
+                        phi_col[i] = influence(pi.mid, pj, true).s;
+                        col[i] = self_normal_derivative(pj);
+                    } else {
+                        phi_col[i] = s[i];
+                        col[i] = Vec2::new(gx[i], gz[i]).dot(&pi.n);
+                    }
+                }
+                let (fs_rows, rest) = col[nb..].split_at_mut(nf);
+                let mut fgx = vec![0.0; nf];
+                qj.single_layer_many(
+                    pj,
+                    &fx,
+                    &fz,
+                    None,
+                    fs_rows,
+                    &mut fgx,
+                    dz_body.col_as_slice_mut(j),
+                    &mut scratch,
+                );
+                if nc == 1 {
+                    rest[0] = pj.length;
                 }
             }
             for (m, y) in block.sources.iter().enumerate() {
-                let (g, grad) = point_source(pi.mid, *y);
-                body_phi[(i, nb + m)] = g;
-                a[(i, nb + m)] = grad.dot(&pi.n);
+                let col = a.col_as_slice_mut(nb + m);
+                let phi_col = body_phi.col_as_slice_mut(nb + m);
+                point_sources(*y, &bx, &bz, phi_col, &mut gx, &mut gz);
+                for (i, pi) in panels.iter().enumerate() {
+                    col[i] = Vec2::new(gx[i], gz[i]).dot(&pi.n);
+                }
+                col[nb..nb + nf].copy_from_slice(block.g.col_as_slice(m));
+                if nc == 1 {
+                    col[nb + nf] = 1.0;
+                }
             }
-        }
-        let mut dz_body = Mat::<Real>::zeros(nf, nb);
-        for (k, p) in block.nodes.iter().enumerate() {
-            for (j, pj) in panels.iter().enumerate() {
-                let (v, grad) = single_layer(*p, pj);
-                a[(nb + k, j)] = v;
-                dz_body[(k, j)] = grad.y;
-            }
-            for m in 0..nf {
-                a[(nb + k, nb + m)] = block.g[(k, m)];
-            }
-            a[(nb + k, nb + nf)] = 1.0;
         }
         if nc == 1 {
-            for (j, pj) in panels.iter().enumerate() {
-                a[(nb + nf, j)] = pj.length;
-            }
-            for m in 0..nf {
-                a[(nb + nf, nb + m)] = 1.0;
-            }
+            a.col_as_slice_mut(nb + nf)[nb..nb + nf].fill(1.0);
         }
-        if (0..n).any(|i| (0..n).any(|j| !a[(i, j)].is_finite())) {
+        if (0..n).any(|j| a.col_as_slice(j).iter().any(|v| !v.is_finite())) {
             return Err(Error::numerical(
                 "an influence coefficient is not finite: a free-surface node or source touches the body",
             ));
@@ -252,7 +306,15 @@ impl Bvp {
         }
         self.lu.solve_in_place(rhs.as_mut());
         let strengths = rhs.get(0..self.nb + self.nf, ..);
-        let phi = &self.body_phi * strengths;
+        let mut phi = Mat::<Real>::zeros(self.nb, ncol);
+        matmul(
+            phi.as_mut(),
+            Accum::Replace,
+            self.body_phi.as_ref(),
+            strengths,
+            1.0,
+            Par::Seq,
+        );
         let mut out = Vec::with_capacity(ncol);
         for c in 0..ncol {
             let constant = if self.nc == 1 { rhs[(n - 1, c)] } else { 0.0 };
@@ -279,19 +341,116 @@ impl Bvp {
         Ok(out)
     }
 
+    /// dphi/dz at the free-surface nodes of several solutions, in one product per block.
+    pub fn dz_free_surface_many(
+        &self,
+        sols: &[&Solution],
+        block: &FreeSurfaceBlock,
+    ) -> Vec<Vec<Real>> {
+        let k = sols.len();
+        let (nb, nf) = (self.nb, self.nf);
+        let sigma = Mat::<Real>::from_fn(nb, k, |i, c| sols[c].sigma[i]);
+        let q = Mat::<Real>::from_fn(nf, k, |i, c| sols[c].sources[i]);
+        let mut out = Mat::<Real>::zeros(nf, k);
+        if nf > 0 {
+            matmul(
+                out.as_mut(),
+                Accum::Replace,
+                self.dz_body.as_ref(),
+                sigma.as_ref(),
+                1.0,
+                Par::Seq,
+            );
+            matmul(
+                out.as_mut(),
+                Accum::Add,
+                block.gz.as_ref(),
+                q.as_ref(),
+                1.0,
+                Par::Seq,
+            );
+        }
+        (0..k).map(|c| out.col_as_slice(c).to_vec()).collect()
+    }
+
     /// dphi/dz at the free-surface nodes of a solution.
     pub fn dz_free_surface(&self, sol: &Solution, block: &FreeSurfaceBlock) -> Vec<Real> {
         let mut out = vec![0.0; self.nf];
-        for (k, o) in out.iter_mut().enumerate() {
-            let mut v = 0.0;
-            for j in 0..self.nb {
-                v += self.dz_body[(k, j)] * sol.sigma[j];
-            }
-            for m in 0..self.nf {
-                v += block.gz[(k, m)] * sol.sources[m];
-            }
-            *o = v;
+        if self.nf == 0 {
+            return out;
         }
+        let sigma = MatRef::from_column_major_slice(&sol.sigma, self.nb, 1);
+        let q = MatRef::from_column_major_slice(&sol.sources, self.nf, 1);
+        matmul(
+            MatMut::from_column_major_slice_mut(&mut out, self.nf, 1),
+            Accum::Replace,
+            self.dz_body.as_ref(),
+            sigma,
+            1.0,
+            Par::Seq,
+        );
+        matmul(
+            MatMut::from_column_major_slice_mut(&mut out, self.nf, 1),
+            Accum::Add,
+            block.gz.as_ref(),
+            q,
+            1.0,
+            Par::Seq,
+        );
         out
+    }
+}
+
+/// A partial-pivoting LU factorisation computed and applied on the calling thread.
+#[derive(Debug, Clone)]
+struct Lu {
+    /// L (unit lower, below the diagonal) and U (on and above it) in one matrix.
+    factors: Mat<Real>,
+    perm: Vec<usize>,
+    perm_inv: Vec<usize>,
+}
+
+impl Lu {
+    fn new(mut a: Mat<Real>) -> Self {
+        let n = a.nrows();
+        let mut perm = vec![0usize; n];
+        let mut perm_inv = vec![0usize; n];
+        let mut mem = MemBuffer::new(factor::lu_in_place_scratch::<usize, Real>(
+            n,
+            n,
+            Par::Seq,
+            Default::default(),
+        ));
+        factor::lu_in_place(
+            a.as_mut(),
+            &mut perm,
+            &mut perm_inv,
+            Par::Seq,
+            MemStack::new(&mut mem),
+            Default::default(),
+        );
+        Self {
+            factors: a,
+            perm,
+            perm_inv,
+        }
+    }
+
+    fn solve_in_place(&self, rhs: MatMut<'_, Real>) {
+        let n = self.factors.nrows();
+        let mut mem = MemBuffer::new(solve::solve_in_place_scratch::<usize, Real>(
+            n,
+            rhs.ncols(),
+            Par::Seq,
+        ));
+        let perm = PermRef::new_checked(&self.perm, &self.perm_inv, n);
+        solve::solve_in_place(
+            self.factors.as_ref(),
+            self.factors.as_ref(),
+            perm,
+            rhs,
+            Par::Seq,
+            MemStack::new(&mut mem),
+        );
     }
 }

@@ -25,7 +25,7 @@
 //! the fourth-order Hermite (Obreshkov) rule, with every evaluation on the exact body geometry at
 //! the new time and one factorisation per step.
 
-use crate::body::{BodyFlow, Kinematics, acceleration_neumann, modes, phi_neumann};
+use crate::body::{BodyFlow, Kinematics, modes, phi_neumann};
 use crate::bvp::{Bvp, FreeSurfaceBlock, Solution};
 use crate::config::{Config, Dof, Formulation, MotionMode, PROBES, Waterline};
 use crate::error::{Error, ErrorKind, Result};
@@ -170,6 +170,9 @@ pub struct StageTimes {
     pub solves: Duration,
     /// Tangential derivatives and the phi_t body condition.
     pub derivatives: Duration,
+    /// The part of `derivatives` spent on the phi_t body condition and the free-surface value
+    /// of phi_t (needed only for the acceleration potential).
+    pub acceleration_derivatives: Duration,
     /// The part of `solves` spent on phi_t^M and psi_1..3 (the acceleration potential).
     pub acceleration_solves: Duration,
     /// Pressure integration.
@@ -195,6 +198,13 @@ pub struct Geometry {
     pub fs: FreeSurfaceGrid,
     /// Influences among the free-surface nodes.
     pub block: Arc<FreeSurfaceBlock>,
+    /// The unit-acceleration potentials psi_1..3 (eq. 25): they depend on the geometry alone,
+    /// so they are solved once per geometry.
+    pub psi: [Solution; 3],
+    /// d(psi_i)/dz at the free-surface nodes.
+    pub psi_z: [Vec<Real>; 3],
+    /// M* from psi (eq. 27) at the fluid density of the configuration.
+    pub added_mass: [[Real; 3]; 3],
 }
 
 /// One evaluation of the hydrodynamics at a given body state and free-surface state.
@@ -580,7 +590,7 @@ impl Simulation {
         geo: &Geometry,
         kin: &Kinematics,
         flow: &BodyFlow,
-        sols: &[Solution],
+        memory: &Solution,
     ) -> Result<[Real; 3]> {
         let mut acc = kin.acceleration3();
         let free: Vec<usize> = (0..3)
@@ -612,17 +622,12 @@ impl Simulation {
             }
         } else {
             let f_h = geo.weights.hydrostatic(rho, g);
-            let psi = [
-                sols[1].body.clone(),
-                sols[2].body.clone(),
-                sols[3].body.clone(),
-            ];
-            let mstar = impulsive_added_mass(&geo.weights, w, rho, &psi);
+            let mstar = geo.added_mass;
             let f_m = if self.config.fluid.free_surface {
                 let v2: Vec<Real> = (0..w.len())
                     .map(|i| 0.5 * flow.gradient(w, i).norm_squared())
                     .collect();
-                let f_tm = geo.weights.integrate(rho, w, &sols[0].body);
+                let f_tm = geo.weights.integrate(rho, w, &memory.body);
                 let f_v = geo.weights.integrate(rho, w, &v2);
                 [0, 1, 2].map(|i| f_tm[i] + f_v[i])
             } else {
@@ -971,7 +976,8 @@ impl Simulation {
                 }
             }
         }
-        let block = if fs.moved_from(&self.fs) {
+        // Rows and columns of nodes that moved or whose sources were lowered are recomputed.
+        let block = if fs.moved_from(&self.fs) || fs.height != self.fs.height {
             Arc::new(self.block.updated(&fs))
         } else {
             self.block.clone()
@@ -981,7 +987,31 @@ impl Simulation {
         let t1 = Instant::now();
         self.profile.assembly += t1 - t0;
         let bvp = Bvp::factorise(asm);
-        self.profile.factorisation += t1.elapsed();
+        let t2 = Instant::now();
+        self.profile.factorisation += t2 - t1;
+        let md: Vec<[Real; 3]> = wetted.panels.iter().map(|p| modes(p, kin.origin)).collect();
+        let mode_cols: [Vec<Real>; 3] = std::array::from_fn(|i| md.iter().map(|m| m[i]).collect());
+        let mut sols = bvp
+            .solve(
+                &[&mode_cols[0], &mode_cols[1], &mode_cols[2]],
+                &[None, None, None],
+            )?
+            .into_iter();
+        let psi: [Solution; 3] = std::array::from_fn(|_| sols.next().expect("three solutions"));
+        let mut dz = bvp
+            .dz_free_surface_many(&[&psi[0], &psi[1], &psi[2]], &block)
+            .into_iter();
+        let psi_z = std::array::from_fn(|_| dz.next().expect("three columns"));
+        let bodies = [
+            psi[0].body.clone(),
+            psi[1].body.clone(),
+            psi[2].body.clone(),
+        ];
+        let added_mass =
+            impulsive_added_mass(&weights, &wetted, self.config.fluid.density, &bodies);
+        let dt = t2.elapsed();
+        self.profile.solves += dt;
+        self.profile.acceleration_solves += dt;
         Ok(Geometry {
             kin,
             wetted,
@@ -989,6 +1019,9 @@ impl Simulation {
             weights,
             fs,
             block,
+            psi,
+            psi_z,
+            added_mass,
         })
     }
 
@@ -1002,75 +1035,117 @@ impl Simulation {
         let w = &geo.wetted;
         let kin = &geo.kin;
         let g = self.config.fluid.gravity;
+        let form = self.config.solver.formulation;
+        let kang = form == Formulation::Kang;
         let t0 = Instant::now();
         let b = phi_neumann(w, kin);
-        let sol = geo
-            .bvp
-            .solve(&[&b], &[Some(phi_fs)])?
-            .pop()
-            .expect("one solution");
-        let phi_z = geo.bvp.dz_free_surface(&sol, &geo.block);
-        let t1 = Instant::now();
-        let flow = BodyFlow::new(w, sol.body.clone(), b);
-        let form = self.config.solver.formulation;
-        let bm = formulations::memory_neumann(form, w, kin, &flow)?;
-        let ba = acceleration_neumann(w, kin);
-        let md: Vec<[Real; 3]> = w.panels.iter().map(|p| modes(p, kin.origin)).collect();
-        let mode_cols: Vec<Vec<Real>> = (0..3).map(|i| md.iter().map(|m| m[i]).collect()).collect();
         let mut dir_t: Vec<Real> = zeta
             .iter()
             .zip(phi_fs)
             .zip(&geo.fs.nu)
             .map(|((z, p), nu)| -g * z - nu * p)
             .collect();
-        if form == Formulation::Kang {
+        // phi, and (except for Kang's formulation, whose free-surface value needs phi first) the
+        // part of phi_t^M with its free-surface value and no body data, in one back-substitution.
+        let (sol, phi_z, mem_fs) = if kang {
+            let sol = geo
+                .bvp
+                .solve(&[&b], &[Some(phi_fs)])?
+                .pop()
+                .expect("one solution");
+            let phi_z = geo.bvp.dz_free_surface(&sol, &geo.block);
+            (sol, phi_z, None)
+        } else {
+            let zero = vec![0.0; w.len()];
+            let mut two = geo
+                .bvp
+                .solve(&[&b, &zero], &[Some(phi_fs), Some(&dir_t)])?
+                .into_iter();
+            let sol = two.next().expect("two solutions");
+            (sol, Vec::new(), two.next())
+        };
+        let t1 = Instant::now();
+        let flow = BodyFlow::new(w, sol.body.clone(), b);
+        let t1b = Instant::now();
+        let bm = formulations::memory_neumann(form, w, kin, &flow)?;
+        if kang {
             // The unknown is d^B phi/dt: its free-surface value is phi_t + V . grad phi.
             formulations::kang_free_surface_value(&geo.fs, kin, phi_fs, &phi_z, &mut dir_t);
         }
         let t2 = Instant::now();
-        let mut sols = geo.bvp.solve(
-            &[&bm, &mode_cols[0], &mode_cols[1], &mode_cols[2]],
-            &[Some(&dir_t), None, None, None],
-        )?;
-        if form == Formulation::Kang {
+        // The memory part of phi_t is the one problem of the step that needs the velocity
+        // potential; psi_1..3 come with the geometry.
+        let mut mem = match mem_fs {
+            None => geo
+                .bvp
+                .solve(&[&bm], &[Some(&dir_t)])?
+                .pop()
+                .expect("one solution"),
+            Some(mut m) => {
+                let v = geo.bvp.solve(&[&bm], &[None])?.pop().expect("one solution");
+                for (x, y) in m
+                    .body
+                    .iter_mut()
+                    .chain(m.sigma.iter_mut())
+                    .chain(m.sources.iter_mut())
+                    .zip(v.body.iter().chain(&v.sigma).chain(&v.sources))
+                {
+                    *x += y;
+                }
+                m.constant += v.constant;
+                m
+            }
+        };
+        if kang {
             let conv = formulations::kang_body_convection(w, kin, &flow);
-            for (x, c) in sols[0].body.iter_mut().zip(&conv) {
+            for (x, c) in mem.body.iter_mut().zip(&conv) {
                 *x -= c;
             }
         }
-        let acc = self.accelerations(geo, kin, &flow, &sols)?;
-        let combine = |f: &dyn Fn(&Solution) -> &Vec<Real>| -> Vec<Real> {
-            let mut v = f(&sols[0]).clone();
-            for j in 0..3 {
-                for (x, y) in v.iter_mut().zip(f(&sols[j + 1])) {
-                    *x += acc[j] * y;
-                }
+        let acc = self.accelerations(geo, kin, &flow, &mem)?;
+        // dphi/dz and dphi_t^M/dz in one product (two columns cost no more than one). The
+        // product is counted with the velocity potential's solves: a step without phi_t would
+        // need it for dphi/dz alone.
+        let tz = Instant::now();
+        let (phi_z, mut phi_tz) = if kang {
+            let mz = geo.bvp.dz_free_surface(&mem, &geo.block);
+            (phi_z, mz)
+        } else {
+            let mut dz = geo
+                .bvp
+                .dz_free_surface_many(&[&sol, &mem], &geo.block)
+                .into_iter();
+            (
+                dz.next().expect("two columns"),
+                dz.next().expect("two columns"),
+            )
+        };
+        let tz1 = Instant::now();
+        // phi_t = phi_t^M + sum_j a_j psi_j, on the body and in dphi_t/dz on the free surface.
+        let mut phi_t = mem.body.clone();
+        for j in 0..3 {
+            for (x, y) in phi_t.iter_mut().zip(&geo.psi[j].body) {
+                *x += acc[j] * y;
             }
-            v
-        };
-        let full = Solution {
-            body: combine(&|s| &s.body),
-            sigma: combine(&|s| &s.sigma),
-            sources: combine(&|s| &s.sources),
-            constant: 0.0,
-        };
-        let _ = &ba;
-        let mut phi_tz = geo.bvp.dz_free_surface(&full, &geo.block);
-        if form == Formulation::Kang {
+            for (x, y) in phi_tz.iter_mut().zip(&geo.psi_z[j]) {
+                *x += acc[j] * y;
+            }
+        }
+        if kang {
             formulations::kang_free_surface_dz(&geo.fs, kin, phi_fs, &phi_z, &mut phi_tz);
         }
         let t3 = Instant::now();
+        let fused = if kang { Duration::ZERO } else { tz1 - tz };
         self.profile.solves += (t1 - t0) + (t3 - t2);
-        self.profile.acceleration_solves += t3 - t2;
+        self.profile.acceleration_solves += (t3 - t2) - fused;
         self.profile.derivatives += t2 - t1;
-        let mut it = sols.into_iter();
-        let mut memory = it.next().unwrap().body;
+        self.profile.acceleration_derivatives += t2 - t1b;
+        let mut memory = mem.body;
         let psi = [
-            it.next().unwrap().body,
-            it.next().unwrap().body,
-            it.next().unwrap().body,
+            geo.psi[0].body.clone(),
+            geo.psi[1].body.clone(),
+            geo.psi[2].body.clone(),
         ];
-        let mut phi_t = full.body;
         if self.last_eval.is_none() {
             // A new or restored simulation: no history to difference against.
             self.history = formulations::History::default();
@@ -1134,7 +1209,7 @@ impl Simulation {
         let f_tm = geo.weights.integrate(rho, w, &ev.phi_t_memory);
         let f_v = geo.weights.integrate(rho, w, &v2);
         let f_h = geo.weights.hydrostatic(rho, g);
-        let mstar = impulsive_added_mass(&geo.weights, w, rho, &ev.psi);
+        let mstar = geo.added_mass;
         let mut o = Outputs::zero(self.time);
         let kin = &geo.kin;
         for i in 0..3 {
