@@ -96,6 +96,29 @@ fn simulate_writes_named_csv_columns() {
 }
 
 #[test]
+fn the_waterline_treatment_is_an_option() {
+    let run = |w: &str| {
+        let (code, out, err) = accpot(&[
+            "simulate",
+            "--dof",
+            "heave",
+            "--amplitude",
+            "2",
+            "--sigma",
+            "1.6",
+            "--duration",
+            "1",
+            "--waterline",
+            w,
+        ]);
+        assert_eq!(code, 0, "{w}: {err}");
+        out
+    };
+    // Both run; the wetted surfaces differ, so the forces do.
+    assert_ne!(run("exact"), run("fixed-panels"));
+}
+
+#[test]
 fn bad_options_fail_with_a_message() {
     for (args, needle) in [
         (vec!["coefficients", "--dof", "pitch"], "pitch"),
@@ -132,6 +155,24 @@ fn bad_options_fail_with_a_message() {
         (vec!["coefficients", "--amplitude", "abc"], "not a number"),
         (vec!["frobnicate"], "unknown command"),
         (vec!["coefficients", "--bogus"], "unknown option"),
+        (
+            vec!["coefficients", "--waterline", "wavy"],
+            "not one of exact, fixed-panels",
+        ),
+        (
+            vec![
+                "coefficients",
+                "--desingularisation",
+                "4",
+                "--dof",
+                "heave",
+                "--amplitude",
+                "0.1",
+                "--sigma",
+                "1.6",
+            ],
+            "growing mode",
+        ),
     ] {
         let (code, _, err) = accpot(&args);
         assert_ne!(code, 0, "{args:?}");

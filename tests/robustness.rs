@@ -20,6 +20,27 @@ impl Rng {
     }
 }
 
+/// An error message with its numbers blanked: one rejection path of the code under test.
+fn path_of(message: &str) -> String {
+    let mut out = String::new();
+    let mut quoted = false;
+    for c in message.chars() {
+        if c == '`' {
+            quoted = !quoted;
+            out.push_str(if quoted { "`" } else { "...`" });
+        } else if quoted {
+            continue;
+        } else if c.is_ascii_digit() || c == '.' || c == '-' {
+            if !out.ends_with('#') {
+                out.push('#');
+            }
+        } else {
+            out.push(c);
+        }
+    }
+    out
+}
+
 #[test]
 fn corrupted_states_are_rejected_without_panics() {
     let mut a = Simulation::new(Config::default()).unwrap();
@@ -29,6 +50,7 @@ fn corrupted_states_are_rejected_without_panics() {
     let mut rng = Rng(0x9E3779B97F4A7C15);
     let runs = 5000;
     let mut accepted = 0;
+    let mut paths = std::collections::BTreeSet::new();
     for k in 0..runs {
         let mut b = blob.clone();
         match k % 4 {
@@ -51,15 +73,22 @@ fn corrupted_states_are_rejected_without_panics() {
             Err(e) => {
                 assert_eq!(e.kind(), ErrorKind::State, "{e}");
                 assert!(!e.message().is_empty());
+                paths.insert(path_of(e.message()));
             }
         }
         // A rejected blob changes nothing.
         assert_eq!(a.outputs(), &before);
     }
     println!(
-        "{runs} corrupted state blobs: {accepted} accepted, {} rejected",
-        runs - accepted
+        "{runs} corrupted state blobs: {accepted} accepted, {} rejected, by {} distinct checks:",
+        runs - accepted,
+        paths.len()
     );
+    for p in &paths {
+        println!("  {p}");
+    }
+    // The corruptions reach the magic, the version, the size and the checksum checks at least.
+    assert!(paths.len() >= 4, "{paths:?}");
     assert_eq!(accepted, 0, "a corrupted blob got through the checksum");
     a.restore_state(&blob).unwrap();
 }
@@ -92,10 +121,27 @@ fn random_offsets_text_never_panics_or_hangs() {
     ];
     let runs = 20_000;
     let mut valid = 0;
+    let mut paths = std::collections::BTreeSet::new();
     let start = Instant::now();
     for _ in 0..runs {
-        let n = rng.below(60);
-        let text: String = (0..n).map(|_| pieces[rng.below(pieces.len())]).collect();
+        let text: String = if rng.below(2) == 0 {
+            let n = rng.below(60);
+            (0..n).map(|_| pieces[rng.below(pieces.len())]).collect()
+        } else {
+            // Well-formed lines of coordinates, often degenerate: repeated points, crossings,
+            // collinear runs, points above the water, a `symmetric` header.
+            let coords = ["0", "1", "-1", "2", "-2", "10", "-10", "0.5", "1e-9", "-5"];
+            let mut t = String::new();
+            if rng.below(4) == 0 {
+                t.push_str("symmetric\n");
+            }
+            for _ in 0..rng.below(12) {
+                let y = coords[rng.below(coords.len())];
+                let z = coords[rng.below(coords.len())];
+                t.push_str(&format!("{y} {z}\n"));
+            }
+            t
+        };
         let r = std::panic::catch_unwind(|| parse_offsets(&text));
         match r.expect("the parser must not panic") {
             Ok(pts) => {
@@ -104,13 +150,24 @@ fn random_offsets_text_never_panics_or_hangs() {
                 // Whatever parses is either a usable section or a clear error.
                 if let Err(e) = accpot::geometry::Section::polygon(pts) {
                     assert_eq!(e.kind(), ErrorKind::Offsets);
+                    paths.insert(path_of(e.message()));
                 }
             }
-            Err(e) => assert_eq!(e.kind(), ErrorKind::Offsets),
+            Err(e) => {
+                assert_eq!(e.kind(), ErrorKind::Offsets);
+                paths.insert(path_of(e.message()));
+            }
         }
     }
     let t = start.elapsed();
-    println!("{runs} random offsets texts in {t:?}: {valid} parsed");
+    println!(
+        "{runs} random offsets texts in {t:?}: {valid} parsed; {} distinct rejections:",
+        paths.len()
+    );
+    for p in &paths {
+        println!("  {p}");
+    }
+    assert!(paths.len() >= 6, "{paths:?}");
     assert!(t.as_secs() < 30, "the parser is too slow: {t:?}");
     // A large valid contour parses in bounded time, one over the limit is refused.
     let big: String = (0..20_000)

@@ -2,7 +2,7 @@
 //! benchmarks, without writing code. `accpot help` lists the options.
 
 use accpot::analysis::{Coefficients, forced_coefficients};
-use accpot::config::{Config, Dof, Formulation, MotionMode, SectionShape};
+use accpot::config::{Config, Dof, Formulation, MotionMode, SectionShape, Waterline};
 use accpot::report::{csv, json_array, json_number, json_string};
 use accpot::{Error, ErrorKind, Result, Simulation};
 use std::path::PathBuf;
@@ -35,7 +35,7 @@ BODY:     [--free DOF] (repeatable) [--initial DOF=VALUE] [--initial-velocity DO
           [--external DOF=VALUE] (a constant external force or moment on a free body)
 MESH:     [--body-panels N] [--fs-nodes-per-wavelength N] [--fs-wavelengths L]
           [--beach-wavelengths L] [--beach-growth R] [--beach-strength S]
-          [--far-field-wavelengths L]
+          [--far-field-wavelengths L] [--waterline exact|fixed-panels]
           [--desingularisation F] [--fs-refinement F]
           [--formulation bandyk|wu|kang|tanizawa|cointe|backward-difference]
 
@@ -165,6 +165,16 @@ fn parse(args: &[String]) -> Result<Options> {
             "--fs-nodes-per-wavelength" => c.mesh.fs_nodes_per_wavelength = number(a, it.next())?,
             "--fs-wavelengths" => c.mesh.fs_wavelengths = number(a, it.next())?,
             "--beach-wavelengths" => c.mesh.beach_wavelengths = number(a, it.next())?,
+            "--waterline" => {
+                let v = it
+                    .next()
+                    .ok_or_else(|| bad("option --waterline needs a value"))?;
+                c.mesh.waterline = Waterline::parse(v).ok_or_else(|| {
+                    bad(format!(
+                        "option --waterline: `{v}` is not one of exact, fixed-panels"
+                    ))
+                })?;
+            }
             "--far-field-wavelengths" => c.mesh.far_field_wavelengths = number(a, it.next())?,
             "--beach-growth" => c.mesh.beach_growth = number(a, it.next())?,
             "--beach-strength" => c.mesh.beach_strength = number(a, it.next())?,
