@@ -1,7 +1,8 @@
 //! Cost of one time step by stage at the paper's resolution (semicircle in forced heave, 150
 //! body panels, 25 free-surface nodes per wavelength over four wavelengths plus the beach), the
 //! ratio of a whole step to one faer LU factorisation of the same matrix, and a sweep of
-//! resolutions, measured in the same run. The same as `accpot bench`.
+//! resolutions, the equal-accuracy cost of backward differencing and the FMU in fmpy over the
+//! library, measured in the same run. The same as `accpot bench`.
 //!
 //!     cargo run --release --example bench [-- --json]
 

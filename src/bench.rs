@@ -1,6 +1,8 @@
 //! Benchmarks that print (never timed tests): the cost of a time step by stage, its ratio to one
-//! LU factorisation, how the cost grows with the problem size, the real-time factor and the
-//! peak memory. `accpot bench [--json]` and `cargo run --release --example bench` run them.
+//! LU factorisation, how the cost grows with the problem size, the real-time factor, the peak
+//! memory, the wall time of backward differencing over the acceleration potential at equal
+//! accuracy and the FMU in fmpy over the library. `accpot bench [--json]` and
+//! `cargo run --release --example bench` run them.
 //!
 //! Every figure is from one run. Steps and LUs are timed in five batches and the fastest batch
 //! is reported (other jobs on a shared machine only add time), in wall time and in the thread's
@@ -9,12 +11,32 @@
 //! psi_i and phi_t^M solves with their free-surface derivatives and M*, and the phi_t body
 //! condition. The real-time factor is given at the configured step (`solver.step`, 0.05 s), and
 //! with the same cost per step at T/50 and at 0.99 x the free-surface stability limit.
+//!
+//! The equal-accuracy cost ([`equal_accuracy`]): the heave added mass and damping of the
+//! semicircle R = 10 m half submerged in forced heave (0.1 m at 1.6 rad/s), at the paper's
+//! resolution without refinement next to the body ([`equal_accuracy_config`]). The error of a
+//! run is the larger relative error of a'33 and b'33 against the acceleration potential
+//! (`Formulation::Bandyk`) at NT = [`EQUAL_ACCURACY_REFERENCE_NT`]; for the acceleration
+//! potential and for backward differencing the smallest NT of [`EQUAL_ACCURACY_NT`] whose error
+//! is at most [`EQUAL_ACCURACY_TARGET`] is found, and `equal_accuracy_speedup` is the ratio of
+//! the wall times of those two runs (backward differencing over the acceleration potential).
+//!
+//! The FMU against the library ([`fmu_over_library`]): where the FMI 2.0 FMU
+//! (`target/fmu/accpot.fmu`, `fmu/build.sh`; or `ACCPOT_BENCH_FMU`) and a Python with fmpy
+//! (`.venv/bin/python`, `tests/python/run.sh`; or `ACCPOT_BENCH_PYTHON`) exist,
+//! `examples/fmpy_timing.py` runs the paper's forced heave (the defaults) in fmpy for
+//! [`FMU_PERIODS`] periods at a communication step of T/50, and the same run is timed through
+//! `Simulation::step_to` at the same communication points; the two alternate [`FMU_REPEATS`]
+//! times and `fmu_over_library` is the ratio of the fastest of each. Where either is missing the
+//! figure is `null` and `not_measured` says why.
 
+use crate::analysis::forced_coefficients;
 use crate::bvp::Bvp;
-use crate::config::Config;
+use crate::config::{Config, Dof, Formulation, MotionMode};
 use crate::error::Result;
 use crate::report::json_number;
 use crate::sim::Simulation;
+use std::path::PathBuf;
 use std::time::{Duration, Instant};
 
 /// Timings of one configuration.
@@ -163,6 +185,293 @@ pub fn peak_memory() -> Option<u64> {
     Some(kb * 1024)
 }
 
+/// Forcing frequency of the equal-accuracy and FMU runs \[rad/s] (the paper's forced heave).
+const SIGMA: f64 = 1.6;
+
+/// The NT (steps per period) the equal-accuracy study chooses from.
+pub const EQUAL_ACCURACY_NT: [usize; 17] = [
+    10, 12, 15, 20, 25, 30, 40, 50, 75, 100, 150, 200, 300, 400, 600, 800, 1000,
+];
+/// The accuracy target: the larger relative error of a'33 and b'33 against the reference.
+pub const EQUAL_ACCURACY_TARGET: f64 = 0.05;
+/// NT of the reference run (the acceleration potential, `Formulation::Bandyk`).
+pub const EQUAL_ACCURACY_REFERENCE_NT: usize = 200;
+/// Periods per run: a ramp of two periods, then the analysed last three.
+const EQUAL_ACCURACY_PERIODS: usize = 6;
+
+/// One run of the equal-accuracy study.
+#[derive(Debug, Clone, PartialEq)]
+pub struct AccuracyRun {
+    /// The formulation.
+    pub formulation: Formulation,
+    /// Steps per period.
+    pub nt: usize,
+    /// The larger relative error of a'33 and b'33 against the reference; `None` when the run
+    /// failed (below the stable NT the free-surface instability check stops it).
+    pub error: Option<f64>,
+    /// Why the run failed.
+    pub failure: Option<String>,
+    /// Wall time of the run (`forced_coefficients`: the six periods and the analysis) \[s].
+    pub seconds: f64,
+}
+
+/// The equal-accuracy cost of the heave added mass and damping.
+#[derive(Debug, Clone, PartialEq)]
+pub struct EqualAccuracy {
+    /// a'33 and b'33 of the reference run.
+    pub reference: [f64; 2],
+    /// Wall time of the reference run \[s].
+    pub reference_seconds: f64,
+    /// Every run, in the order they were made.
+    pub runs: Vec<AccuracyRun>,
+    /// Per formulation (acceleration potential, backward differencing): the run at the smallest
+    /// NT of [`EQUAL_ACCURACY_NT`] that reaches the target, if one does.
+    pub reached: [Option<AccuracyRun>; 2],
+    /// The run at the next smaller NT of the list (which misses the target), if there is one.
+    pub below: [Option<AccuracyRun>; 2],
+}
+
+impl EqualAccuracy {
+    /// Wall time of backward differencing over that of the acceleration potential, each at its
+    /// smallest NT that reaches the target.
+    pub fn speedup(&self) -> Option<f64> {
+        match &self.reached {
+            [Some(a), Some(b)] => Some(b.seconds / a.seconds),
+            _ => None,
+        }
+    }
+}
+
+/// The configuration of the study: the semicircle R = 10 m half submerged, forced heave of
+/// 0.1 m at 1.6 rad/s, 150 body panels and 25 free-surface nodes per wavelength (the paper's
+/// resolution) without refinement next to the body (`mesh.fs_refinement = 1`, so that NT down
+/// to about 10 is stable), a ramp of two periods.
+pub fn equal_accuracy_config(formulation: Formulation) -> Config {
+    let mut c = Config::default();
+    c.fluid.free_surface = true;
+    c.mesh.body_panels = 150;
+    c.mesh.fs_nodes_per_wavelength = 25.0;
+    c.mesh.fs_refinement = 1.0;
+    c.mesh.wave_frequency = SIGMA;
+    c.solver.formulation = formulation;
+    c.ramp_time = 2.0 * 2.0 * std::f64::consts::PI / SIGMA;
+    for m in c.motion.iter_mut() {
+        m.mode = MotionMode::Fixed;
+        m.amplitude = 0.0;
+    }
+    let h = &mut c.motion[Dof::Heave.index()];
+    h.mode = MotionMode::Harmonic;
+    h.amplitude = 0.1;
+    h.frequency = SIGMA;
+    c
+}
+
+/// a'33 and b'33 at `nt` steps per period, and the wall time.
+fn heave_coefficients(f: Formulation, nt: usize) -> (Result<[f64; 2]>, f64) {
+    let t0 = Instant::now();
+    let r = forced_coefficients(
+        &equal_accuracy_config(f),
+        Dof::Heave,
+        EQUAL_ACCURACY_PERIODS,
+        nt,
+    )
+    .map(|c| {
+        let i = Dof::Heave.index();
+        [c.added_mass_nd[i], c.damping_nd[i]]
+    });
+    (r, t0.elapsed().as_secs_f64())
+}
+
+/// Measure the equal-accuracy cost. For each formulation the smallest NT of
+/// [`EQUAL_ACCURACY_NT`] whose error is at most [`EQUAL_ACCURACY_TARGET`] is found by bisection
+/// of the list, which takes the error to fall as NT grows (runs below the stable NT fail and
+/// count as missing the target); the run at the next smaller NT is always among those made and
+/// shows the target missed there. The runs are made one at a time on this thread.
+pub fn equal_accuracy() -> Result<EqualAccuracy> {
+    let (reference, reference_seconds) =
+        heave_coefficients(Formulation::Bandyk, EQUAL_ACCURACY_REFERENCE_NT);
+    let reference = reference?;
+    let mut runs = Vec::new();
+    let mut reached = [None, None];
+    let mut below = [None, None];
+    for (k, f) in [Formulation::Bandyk, Formulation::BackwardDifference]
+        .into_iter()
+        .enumerate()
+    {
+        let mut made: Vec<Option<AccuracyRun>> = vec![None; EQUAL_ACCURACY_NT.len()];
+        let (mut lo, mut hi) = (0, EQUAL_ACCURACY_NT.len());
+        while lo < hi {
+            let mid = (lo + hi) / 2;
+            let nt = EQUAL_ACCURACY_NT[mid];
+            let (r, seconds) = heave_coefficients(f, nt);
+            let run = match r {
+                Ok([a, b]) => AccuracyRun {
+                    formulation: f,
+                    nt,
+                    error: Some(
+                        (a / reference[0] - 1.0)
+                            .abs()
+                            .max((b / reference[1] - 1.0).abs()),
+                    ),
+                    failure: None,
+                    seconds,
+                },
+                Err(e) => AccuracyRun {
+                    formulation: f,
+                    nt,
+                    error: None,
+                    failure: Some(e.to_string()),
+                    seconds,
+                },
+            };
+            let ok = run.error.is_some_and(|e| e <= EQUAL_ACCURACY_TARGET);
+            runs.push(run.clone());
+            made[mid] = Some(run);
+            if ok {
+                hi = mid;
+            } else {
+                lo = mid + 1;
+            }
+        }
+        if hi < EQUAL_ACCURACY_NT.len() {
+            reached[k] = made[hi].clone();
+        }
+        if hi > 0 {
+            below[k] = made[hi - 1].clone();
+        }
+    }
+    Ok(EqualAccuracy {
+        reference,
+        reference_seconds,
+        runs,
+        reached,
+        below,
+    })
+}
+
+/// The FMU driven by fmpy against the same run through the library.
+#[derive(Debug, Clone, PartialEq)]
+pub struct FmuTiming {
+    /// Wall time of the FMU run in fmpy, from fmi2Instantiate to the last fmi2DoStep, the best
+    /// of [`FMU_REPEATS`] \[s].
+    pub fmu_seconds: f64,
+    /// Wall time of the library run, from `Simulation::new` to the last `step_to`, the best of
+    /// [`FMU_REPEATS`] \[s].
+    pub library_seconds: f64,
+    /// Communication step \[s].
+    pub step: f64,
+    /// Communication steps.
+    pub steps: usize,
+    /// The heave force at the end of the FMU run and of the library run \[N/m].
+    pub final_force: [f64; 2],
+}
+
+/// Alternating runs of the FMU and the library; the fastest of each is reported.
+pub const FMU_REPEATS: usize = 3;
+/// Periods simulated by each run.
+pub const FMU_PERIODS: usize = 6;
+
+/// The repository root this crate was built from (where `target/fmu`, `.venv` and `examples`
+/// are).
+fn repository_root() -> PathBuf {
+    PathBuf::from(env!("CARGO_MANIFEST_DIR"))
+}
+
+/// The FMU (`ACCPOT_BENCH_FMU`, by default `target/fmu/accpot.fmu`) and the Python with fmpy
+/// (`ACCPOT_BENCH_PYTHON`, by default `.venv/bin/python`, made by `tests/python/run.sh`), both
+/// relative to the repository root.
+fn fmu_and_python() -> (PathBuf, PathBuf) {
+    let root = repository_root();
+    let var =
+        |name: &str, default: PathBuf| std::env::var_os(name).map(PathBuf::from).unwrap_or(default);
+    (
+        var("ACCPOT_BENCH_FMU", root.join("target/fmu/accpot.fmu")),
+        var("ACCPOT_BENCH_PYTHON", root.join(".venv/bin/python")),
+    )
+}
+
+/// One number of the flat JSON object the timing script prints.
+fn json_field(text: &str, key: &str) -> Option<f64> {
+    let v: serde_json::Value = serde_json::from_str(text.trim()).ok()?;
+    v.get(key)?.as_f64()
+}
+
+/// The paper's forced heave (the defaults) for [`FMU_PERIODS`] periods at a communication
+/// step of T/50, driven by fmpy (`examples/fmpy_timing.py`, FMI 2.0 co-simulation, every
+/// output read after each step) and through `Simulation::step_to` at the same communication
+/// points (every output copied after each step). `Err` says why it was not measured.
+pub fn fmu_over_library() -> std::result::Result<FmuTiming, String> {
+    let (fmu, python) = fmu_and_python();
+    let script = repository_root().join("examples/fmpy_timing.py");
+    if !fmu.is_file() {
+        return Err(format!(
+            "no FMU at {} (fmu/build.sh builds it; ACCPOT_BENCH_FMU names another)",
+            fmu.display()
+        ));
+    }
+    if !python.is_file() {
+        return Err(format!(
+            "no Python at {} (tests/python/run.sh makes the venv with fmpy; ACCPOT_BENCH_PYTHON names another)",
+            python.display()
+        ));
+    }
+    let period = 2.0 * std::f64::consts::PI / SIGMA;
+    let step = period / 50.0;
+    let steps = FMU_PERIODS * 50;
+    let stop = steps as f64 * step;
+    let mut fmu_best = f64::INFINITY;
+    let mut lib_best = f64::INFINITY;
+    let mut final_force = [f64::NAN; 2];
+    for _ in 0..FMU_REPEATS {
+        let out = std::process::Command::new(&python)
+            .arg(&script)
+            .arg(&fmu)
+            .arg(format!("{stop}"))
+            .arg(format!("{step}"))
+            .output()
+            .map_err(|e| format!("cannot run {}: {e}", python.display()))?;
+        let text = String::from_utf8_lossy(&out.stdout);
+        if !out.status.success() {
+            return Err(format!(
+                "{} {} failed ({}): {}",
+                python.display(),
+                script.display(),
+                out.status,
+                String::from_utf8_lossy(&out.stderr).trim()
+            ));
+        }
+        let seconds = json_field(&text, "seconds")
+            .ok_or_else(|| format!("the timing script printed no wall time: {text}"))?;
+        let got_steps = json_field(&text, "steps").unwrap_or(f64::NAN);
+        if got_steps != steps as f64 {
+            return Err(format!(
+                "the timing script made {got_steps} steps, not {steps}"
+            ));
+        }
+        fmu_best = fmu_best.min(seconds);
+        final_force[0] = json_field(&text, "force_heave_total").unwrap_or(f64::NAN);
+
+        let t0 = Instant::now();
+        let mut sim = Simulation::new(Config::default()).map_err(|e| e.to_string())?;
+        let mut outputs = sim.outputs().clone();
+        for k in 0..steps {
+            // The FMU's arithmetic: currentCommunicationPoint + communicationStepSize.
+            sim.step_to(k as f64 * step + step)
+                .map_err(|e| e.to_string())?;
+            outputs = sim.outputs().clone();
+        }
+        lib_best = lib_best.min(t0.elapsed().as_secs_f64());
+        final_force[1] = std::hint::black_box(outputs).force_total[Dof::Heave.index()];
+    }
+    Ok(FmuTiming {
+        fmu_seconds: fmu_best,
+        library_seconds: lib_best,
+        step,
+        steps,
+        final_force,
+    })
+}
+
 /// Least-squares slope of log(cost) against log(unknowns).
 fn exponent(points: &[(f64, f64)]) -> f64 {
     let n = points.len() as f64;
@@ -214,27 +523,116 @@ pub fn run(json: bool, sweep: &[usize]) -> Result<String> {
         )
     });
     let opt = |v: Option<f64>| v.map_or_else(|| "null".to_string(), json_number);
-    if json {
-        return Ok(format!(
-            "{{\"step_over_lu\": {}, \"cost_exponent\": {}, \"accpot_over_velocity_only\": {}, \"equal_accuracy_speedup\": null, \"realtime_factor\": {}, \"fmu_over_library\": null, \"step_ms\": {}, \"lu_ms\": {}, \"dt_s\": {}, \"stable_step_s\": {}, \"realtime_factor_at_t_over_50\": {}, \"realtime_factor_at_stability_limit\": {}, \"step_cpu_ms\": {}, \"lu_cpu_ms\": {}, \"step_over_lu_cpu\": {}, \"realtime_factor_cpu\": {}, \"peak_memory_bytes\": {}, \"not_measured\": \"equal_accuracy_speedup and fmu_over_library are measured by examples/convergence.rs and tests/python, not here\"}}\n",
-            json_number(step / paper.lu.as_secs_f64()),
-            json_number(slope),
-            json_number(accel_over_velocity),
-            json_number(paper.realtime_factor),
-            json_number(ms(paper.step)),
-            json_number(ms(paper.lu)),
-            json_number(paper.dt),
-            json_number(paper.stable_step),
-            json_number(rtf_t50),
-            json_number(rtf_stable),
-            opt(cpu.map(|c| c.0 * 1e3)),
-            opt(cpu.map(|c| c.1 * 1e3)),
-            opt(cpu.map(|c| c.2)),
-            opt(cpu.map(|c| c.3)),
-            memory
-                .map(|m| m.to_string())
-                .unwrap_or_else(|| "null".into()),
+    let accuracy = equal_accuracy()?;
+    let fmu = fmu_over_library();
+    let mut not_measured = Vec::new();
+    if accuracy.speedup().is_none() {
+        not_measured.push(format!(
+            "equal_accuracy_speedup: no NT up to {} reaches the error {EQUAL_ACCURACY_TARGET} with both formulations",
+            EQUAL_ACCURACY_NT[EQUAL_ACCURACY_NT.len() - 1]
         ));
+    }
+    if let Err(why) = &fmu {
+        not_measured.push(format!("fmu_over_library: {why}"));
+    }
+    if json {
+        let fmu_ok = fmu.as_ref().ok();
+        let mut fields: Vec<(String, String)> = vec![
+            (
+                "step_over_lu".into(),
+                json_number(step / paper.lu.as_secs_f64()),
+            ),
+            ("cost_exponent".into(), json_number(slope)),
+            (
+                "accpot_over_velocity_only".into(),
+                json_number(accel_over_velocity),
+            ),
+            ("equal_accuracy_speedup".into(), opt(accuracy.speedup())),
+            ("realtime_factor".into(), json_number(paper.realtime_factor)),
+            (
+                "fmu_over_library".into(),
+                opt(fmu_ok.map(|f| f.fmu_seconds / f.library_seconds)),
+            ),
+            ("step_ms".into(), json_number(ms(paper.step))),
+            ("lu_ms".into(), json_number(ms(paper.lu))),
+            ("dt_s".into(), json_number(paper.dt)),
+            ("stable_step_s".into(), json_number(paper.stable_step)),
+            ("realtime_factor_at_t_over_50".into(), json_number(rtf_t50)),
+            (
+                "realtime_factor_at_stability_limit".into(),
+                json_number(rtf_stable),
+            ),
+            ("step_cpu_ms".into(), opt(cpu.map(|c| c.0 * 1e3))),
+            ("lu_cpu_ms".into(), opt(cpu.map(|c| c.1 * 1e3))),
+            ("step_over_lu_cpu".into(), opt(cpu.map(|c| c.2))),
+            ("realtime_factor_cpu".into(), opt(cpu.map(|c| c.3))),
+            (
+                "peak_memory_bytes".into(),
+                memory
+                    .map(|m| m.to_string())
+                    .unwrap_or_else(|| "null".into()),
+            ),
+            (
+                "equal_accuracy_target".into(),
+                json_number(EQUAL_ACCURACY_TARGET),
+            ),
+            (
+                "equal_accuracy_reference_nt".into(),
+                EQUAL_ACCURACY_REFERENCE_NT.to_string(),
+            ),
+            (
+                "equal_accuracy_reference_s".into(),
+                json_number(accuracy.reference_seconds),
+            ),
+        ];
+        for (k, name) in ["bandyk", "backward_difference"].into_iter().enumerate() {
+            let r = accuracy.reached[k].as_ref();
+            let b = accuracy.below[k].as_ref();
+            let nt = |r: Option<&AccuracyRun>| r.map_or("null".into(), |r| r.nt.to_string());
+            let err = |r: Option<&AccuracyRun>| opt(r.and_then(|r| r.error));
+            fields.push((format!("equal_accuracy_{name}_nt"), nt(r)));
+            fields.push((format!("equal_accuracy_{name}_error"), err(r)));
+            fields.push((
+                format!("equal_accuracy_{name}_s"),
+                opt(r.map(|r| r.seconds)),
+            ));
+            fields.push((format!("equal_accuracy_{name}_below_nt"), nt(b)));
+            fields.push((format!("equal_accuracy_{name}_below_error"), err(b)));
+        }
+        fields.extend([
+            ("fmu_s".into(), opt(fmu_ok.map(|f| f.fmu_seconds))),
+            (
+                "fmu_library_s".into(),
+                opt(fmu_ok.map(|f| f.library_seconds)),
+            ),
+            (
+                "fmu_communication_step_s".into(),
+                opt(fmu_ok.map(|f| f.step)),
+            ),
+            (
+                "fmu_steps".into(),
+                fmu_ok.map_or("null".into(), |f| f.steps.to_string()),
+            ),
+            (
+                "fmu_final_heave_force".into(),
+                opt(fmu_ok.map(|f| f.final_force[0])),
+            ),
+            (
+                "library_final_heave_force".into(),
+                opt(fmu_ok.map(|f| f.final_force[1])),
+            ),
+        ]);
+        if !not_measured.is_empty() {
+            fields.push((
+                "not_measured".into(),
+                serde_json::Value::String(not_measured.join("; ")).to_string(),
+            ));
+        }
+        let body: Vec<String> = fields
+            .iter()
+            .map(|(k, v)| format!("\"{k}\": {v}"))
+            .collect();
+        return Ok(format!("{{{}}}\n", body.join(", ")));
     }
     let names = [
         "assembly",
@@ -290,5 +688,77 @@ pub fn run(json: bool, sweep: &[usize]) -> Result<String> {
         );
     }
     s += &format!("fitted exponent of the step cost in the number of unknowns: {slope:.2}\n");
+    s += &format!(
+        "\nequal-accuracy cost, semicircle heave (150 body panels, 25 free-surface nodes per wavelength, mesh.fs_refinement = 1, {EQUAL_ACCURACY_PERIODS} periods per run): target error {EQUAL_ACCURACY_TARGET} (the larger relative error of a'33, b'33 against bandyk at NT = {EQUAL_ACCURACY_REFERENCE_NT}: a'33 = {:.5}, b'33 = {:.5}, {:.2} s)\n",
+        accuracy.reference[0], accuracy.reference[1], accuracy.reference_seconds
+    );
+    for r in &accuracy.runs {
+        s += &format!(
+            "  {:<19} NT {:>4}: {} in {:.2} s\n",
+            r.formulation.name(),
+            r.nt,
+            match (&r.error, &r.failure) {
+                (Some(e), _) => format!("error {e:.3e}"),
+                (None, Some(f)) => format!("failed ({f})"),
+                (None, None) => "failed".into(),
+            },
+            r.seconds
+        );
+    }
+    for (k, name) in ["bandyk", "backward_difference"].into_iter().enumerate() {
+        match &accuracy.reached[k] {
+            Some(r) => {
+                s += &format!(
+                    "  {name}: smallest NT of the list reaching it {} (error {:.3e}, {:.2} s)",
+                    r.nt,
+                    r.error.unwrap_or(f64::NAN),
+                    r.seconds
+                );
+                if let Some(b) = &accuracy.below[k] {
+                    s += &format!(
+                        "; NT {} misses it ({})",
+                        b.nt,
+                        match b.error {
+                            Some(e) => format!("error {e:.3e}"),
+                            None => "the run fails: unstable or invalid at this NT".into(),
+                        }
+                    );
+                }
+                s += "\n";
+            }
+            None => s += &format!("  {name}: no NT of the list reaches it\n"),
+        }
+    }
+    match accuracy.speedup() {
+        Some(x) => {
+            s += &format!(
+                "  wall time of backward differencing / acceleration potential at equal accuracy: {x:.1}\n"
+            )
+        }
+        None => s += "  equal-accuracy speedup not measured\n",
+    }
+    match &fmu {
+        Ok(f) => {
+            s += &format!(
+                "\nFMU in fmpy against the library, paper's forced heave, {FMU_PERIODS} periods at the communication step T/50 = {:.4} s ({} steps), best of {FMU_REPEATS} alternating runs: FMU {:.3} s, library {:.3} s, FMU / library = {:.3}; final heave force {:e} (FMU) and {:e} N/m (library), {}\n",
+                f.step,
+                f.steps,
+                f.fmu_seconds,
+                f.library_seconds,
+                f.fmu_seconds / f.library_seconds,
+                f.final_force[0],
+                f.final_force[1],
+                if f.final_force[0] == f.final_force[1] {
+                    "bit for bit the same".to_string()
+                } else {
+                    format!(
+                        "relative difference {:.1e}",
+                        (f.final_force[0] / f.final_force[1] - 1.0).abs()
+                    )
+                }
+            )
+        }
+        Err(why) => s += &format!("\nFMU over library not measured: {why}\n"),
+    }
     Ok(s)
 }

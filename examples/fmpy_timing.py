@@ -1,0 +1,65 @@
+"""Wall time of the accpot FMU (FMI 2.0 co-simulation) driven by fmpy for a fixed run, for
+`accpot bench`, which times the same run through `Simulation::step_to` and reports the ratio.
+
+    .venv/bin/python examples/fmpy_timing.py FMU STOP STEP
+
+The FMU runs with its default parameters (the paper's forced heave) from t = 0 to STOP at the
+communication step STEP, reading every output after each step, the way fmpy's own
+`simulate_fmu` records a run. The timed span is from fmi2Instantiate to the last fmi2DoStep
+(unzipping the FMU and loading its library are not timed: they are the program start of the
+library run). Prints one JSON object: seconds, steps, the final time and the final heave force.
+"""
+
+import json
+import shutil
+import sys
+import time
+
+from fmpy import extract, read_model_description
+from fmpy.fmi2 import FMU2Slave
+
+
+def main():
+    if len(sys.argv) != 4:
+        sys.exit("usage: fmpy_timing.py FMU STOP STEP")
+    path, stop, step = sys.argv[1], float(sys.argv[2]), float(sys.argv[3])
+    if not (stop > 0.0 and step > 0.0):
+        sys.exit(f"STOP ({stop}) and STEP ({step}) must be positive")
+    md = read_model_description(path)
+    outputs = [v.valueReference for v in md.modelVariables if v.causality == "output"]
+    force = next(v.valueReference for v in md.modelVariables if v.name == "force.heave.total")
+    steps = int(round(stop / step))
+    unzipped = extract(path)
+    try:
+        fmu = FMU2Slave(
+            guid=md.guid,
+            unzipDirectory=unzipped,
+            modelIdentifier=md.coSimulation.modelIdentifier,
+            instanceName="timing",
+        )
+        t0 = time.perf_counter()
+        fmu.instantiate()
+        fmu.setupExperiment(startTime=0.0, stopTime=steps * step)
+        fmu.enterInitializationMode()
+        fmu.exitInitializationMode()
+        values = fmu.getReal(outputs)
+        for k in range(steps):
+            fmu.doStep(currentCommunicationPoint=k * step, communicationStepSize=step)
+            values = fmu.getReal(outputs)
+        seconds = time.perf_counter() - t0
+        final_force = fmu.getReal([force])[0]
+        fmu.terminate()
+        fmu.freeInstance()
+    finally:
+        shutil.rmtree(unzipped, ignore_errors=True)
+    print(json.dumps({
+        "seconds": seconds,
+        "steps": steps,
+        "time": steps * step,
+        "force_heave_total": final_force,
+        "outputs": len(values),
+    }))
+
+
+if __name__ == "__main__":
+    main()
