@@ -628,7 +628,15 @@ fn directional_derivative_is_the_force_acceleration_jacobian_and_matches_differe
 }
 
 fn run_instance(radius: f64, steps: usize) -> Vec<u64> {
-    let f = Fmu::init(&[("section.radius", radius)], &[]);
+    // A coarse mesh (48 panels, 12 free-surface nodes a wavelength), so that the threads
+    // checks can repeat often.
+    let f = Fmu::init(
+        &[
+            ("section.radius", radius),
+            ("mesh.fs_nodes_per_wavelength", 12.0),
+        ],
+        &[("mesh.body_panels", 48)],
+    );
     for k in 0..steps {
         assert_eq!(
             unsafe { fmi2DoStep(f.c, k as f64 * H, H, fmi2True) },
@@ -646,7 +654,7 @@ fn instances_in_threads_equal_sequential_runs() {
     let radii: Vec<f64> = (0..THREADS).map(|k| 8.0 + 0.25 * k as f64).collect();
     let sequential: Vec<_> = radii.iter().map(|&r| run_instance(r, 3)).collect();
     // Repeated, so that different interleavings of the 16 threads are met.
-    for _ in 0..3 {
+    for _ in 0..20 {
         let threads: Vec<_> = radii
             .iter()
             .map(|&r| std::thread::spawn(move || run_instance(r, 3)))
