@@ -207,6 +207,7 @@ impl Bvp {
         {
             let mut scratch = Scratch::default();
             let (mut s, mut gx, mut gz) = (vec![0.0; nb], vec![0.0; nb], vec![0.0; nb]);
+            let mut fgx = vec![0.0; nf];
             for (j, pj) in panels.iter().enumerate() {
                 let qj = PanelQuadrature::new(pj);
                 let col = a.col_as_slice_mut(j);
@@ -231,7 +232,6 @@ impl Bvp {
                     }
                 }
                 let (fs_rows, rest) = col[nb..].split_at_mut(nf);
-                let mut fgx = vec![0.0; nf];
                 qj.single_layer_many(
                     pj,
                     &fx,

@@ -73,6 +73,12 @@ impl SectionShape {
     }
 }
 
+/// Index of `s` among enumeration item `names`, with `-` read as `_` (CLI spelling).
+fn name_index(names: &[&str], s: &str) -> Option<usize> {
+    let s = s.replace('-', "_");
+    names.iter().position(|n| *n == s)
+}
+
 /// How phi_t on the body is obtained (paper Sects. 2.3, 3.1-3.4 and 4.2).
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum Formulation {
@@ -113,11 +119,7 @@ impl Formulation {
 
     /// Parse a name (`backward-difference` and `backward_difference` are both accepted).
     pub fn parse(s: &str) -> Option<Self> {
-        let s = s.replace('-', "_");
-        Self::NAMES
-            .iter()
-            .position(|n| *n == s)
-            .map(|i| Self::ALL[i])
+        name_index(&Self::NAMES, s).map(|i| Self::ALL[i])
     }
 
     /// The name.
@@ -146,11 +148,7 @@ impl Waterline {
 
     /// Parse a name (`fixed-panels` and `fixed_panels` are both accepted).
     pub fn parse(s: &str) -> Option<Self> {
-        let s = s.replace('-', "_");
-        Self::NAMES
-            .iter()
-            .position(|n| *n == s)
-            .map(|i| Self::ALL[i])
+        name_index(&Self::NAMES, s).map(|i| Self::ALL[i])
     }
 
     /// The name.

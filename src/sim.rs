@@ -216,8 +216,6 @@ pub struct Evaluation {
     pub phi_t: Vec<Real>,
     /// The memory part of phi_t on the body.
     pub phi_t_memory: Vec<Real>,
-    /// Unit-acceleration potentials on the body.
-    pub psi: [Vec<Real>; 3],
     /// dphi/dz at the free-surface nodes.
     pub phi_z: Vec<Real>,
     /// d(phi_t)/dz at the free-surface nodes.
@@ -458,12 +456,10 @@ impl Simulation {
         let neumann: Vec<&[Real]> = vec![&zero; nf];
         let dirichlet: Vec<Option<&[Real]>> = units.iter().map(|e| Some(e.as_slice())).collect();
         let sols = geo.bvp.solve(&neumann, &dirichlet)?;
-        let mut d = nalgebra::DMatrix::<Real>::zeros(nf, nf);
-        for (k, sol) in sols.iter().enumerate() {
-            for (i, v) in geo.bvp.dz_free_surface(sol, &geo.block).iter().enumerate() {
-                d[(i, k)] = *v;
-            }
-        }
+        let cols = geo
+            .bvp
+            .dz_free_surface_many(&sols.iter().collect::<Vec<_>>(), &geo.block);
+        let d = nalgebra::DMatrix::<Real>::from_fn(nf, nf, |i, k| cols[k][i]);
         Ok(d.complex_eigenvalues()
             .iter()
             .map(|z| (z.re, z.im))
@@ -977,7 +973,7 @@ impl Simulation {
             }
         }
         // Rows and columns of nodes that moved or whose sources were lowered are recomputed.
-        let block = if fs.moved_from(&self.fs) || fs.height != self.fs.height {
+        let block = if fs.moved_from(&self.fs) {
             Arc::new(self.block.updated(&fs))
         } else {
             self.block.clone()
@@ -1141,11 +1137,6 @@ impl Simulation {
         self.profile.derivatives += t2 - t1;
         self.profile.acceleration_derivatives += t2 - t1b;
         let mut memory = mem.body;
-        let psi = [
-            geo.psi[0].body.clone(),
-            geo.psi[1].body.clone(),
-            geo.psi[2].body.clone(),
-        ];
         if self.last_eval.is_none() {
             // A new or restored simulation: no history to difference against.
             self.history = formulations::History::default();
@@ -1156,7 +1147,7 @@ impl Simulation {
             // Only the body pressure is differenced; the free surface keeps the solved phi_t.
             memory = bd.clone();
             for j in 0..3 {
-                for (x, y) in memory.iter_mut().zip(&psi[j]) {
+                for (x, y) in memory.iter_mut().zip(&geo.psi[j].body) {
                     *x -= acc[j] * y;
                 }
             }
@@ -1166,7 +1157,6 @@ impl Simulation {
             flow,
             phi_t,
             phi_t_memory: memory,
-            psi,
             phi_z,
             phi_tz,
             acceleration: acc,

@@ -167,9 +167,10 @@ impl FreeSurfaceGrid {
         g
     }
 
-    /// True when the node positions differ from `other`'s.
+    /// True when the node positions or the source heights (lowered next to an overhanging
+    /// body) differ from `other`'s: the influences among nodes and sources then change.
     pub fn moved_from(&self, other: &Self) -> bool {
-        self.y != other.y
+        self.y != other.y || self.height != other.height
     }
 
     /// Values `v` given at this grid's nodes, carried to the nodes of `to` (same layout), within
