@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# Leak and memory-error check, a separate CI step (not part of scripts/test.sh): the FMI
+# Leak and memory-error check, the last step of scripts/test.sh (also run on its own): the FMI
 # call-sequence fuzz test (tests/fmi_call_fuzz.rs) under valgrind memcheck. Any invalid read or
 # write, use of uninitialised memory, invalid free, or definitely / indirectly lost block fails
 # the step. ACCPOT_FUZZ_SEQUENCES sets the sequences per FMI version (default here 40; the
