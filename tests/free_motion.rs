@@ -52,7 +52,7 @@ fn unbounded_circle_accelerates_at_f_over_total_mass() {
     }
 }
 
-/// Natural period from upward zero crossings of the heave motion after the first one.
+/// Natural period from upward zero crossings of the motion after the first one.
 fn period_and_decay(t: &[f64], x: &[f64]) -> (f64, Vec<f64>) {
     let mut up = Vec::new();
     for k in 1..x.len() {
@@ -71,44 +71,65 @@ fn period_and_decay(t: &[f64], x: &[f64]) -> (f64, Vec<f64>) {
     (up[2] - up[1], peaks)
 }
 
-/// Linear prediction of the heave natural frequency from the solver's own forced-motion
-/// coefficients: omega^2 (m + a33(omega)) = rho g B, with a33 interpolated over a sweep.
-fn predicted_heave(shape: SectionShape, m: f64, beam: f64, sweep: &[f64; 3]) -> (f64, f64) {
-    let mut a33 = Vec::new();
-    let mut b33 = Vec::new();
+/// Linear prediction of the natural frequency and damping ratio of one free degree of freedom
+/// from the solver's own forced-motion coefficients: omega^2 (m + a(omega)) = c, with a and b
+/// interpolated over a sweep of forced runs (amplitude 0.1 m, or 1 degree for roll).
+fn predicted(shape: SectionShape, dof: Dof, m: f64, c: f64, sweep: &[f64; 3]) -> (f64, f64) {
+    let i = dof.index();
+    let mut a = Vec::new();
+    let mut b = Vec::new();
     for &w in sweep {
-        let mut c = Config::default();
-        c.section.shape = shape;
-        c.motion[1].frequency = w;
-        let r = forced_coefficients(&c, Dof::Heave, 7, 40).unwrap();
-        a33.push(r.added_mass[1]);
-        b33.push(r.damping[1]);
+        let mut cfg = Config::default();
+        cfg.section.shape = shape;
+        for d in cfg.motion.iter_mut() {
+            d.mode = MotionMode::Fixed;
+            d.amplitude = 0.0;
+        }
+        cfg.motion[i].mode = MotionMode::Harmonic;
+        cfg.motion[i].frequency = w;
+        cfg.motion[i].amplitude = if dof == Dof::Roll {
+            1f64.to_radians()
+        } else {
+            0.1
+        };
+        let r = forced_coefficients(&cfg, dof, 7, 40).unwrap();
+        a.push(r.added_mass[i]);
+        b.push(r.damping[i]);
     }
     let interp = |v: &[f64], w: f64| {
         let k = if w < sweep[1] { 0 } else { 1 };
         v[k] + (v[k + 1] - v[k]) * (w - sweep[k]) / (sweep[k + 1] - sweep[k])
     };
-    let c33 = RHO * G * beam;
     let mut wn = sweep[1];
     for _ in 0..100 {
-        wn = (c33 / (m + interp(&a33, wn))).sqrt();
+        wn = (c / (m + interp(&a, wn))).sqrt();
     }
-    let zeta = interp(&b33, wn) / (2.0 * wn * (m + interp(&a33, wn)));
+    let zeta = interp(&b, wn) / (2.0 * wn * (m + interp(&a, wn)));
     (wn, zeta)
 }
 
-fn decay(shape: SectionShape, offset: f64, dt: f64, steps: usize) -> (f64, Vec<f64>) {
-    let mut c = free(shape, Dof::Heave);
-    c.motion[1].initial_position = offset;
+/// The heave prediction: restoring rho g B.
+fn predicted_heave(shape: SectionShape, m: f64, beam: f64, sweep: &[f64; 3]) -> (f64, f64) {
+    predicted(shape, Dof::Heave, m, RHO * G * beam, sweep)
+}
+
+/// Period (second cycle) and positive peaks of a free decay of `dof` released from `offset`.
+fn decay_of(mut c: Config, dof: Dof, offset: f64, dt: f64, steps: usize) -> (f64, Vec<f64>) {
+    let i = dof.index();
+    c.motion[i].initial_position = offset;
     c.solver.step = dt;
     let mut s = Simulation::new(c).unwrap();
     let (mut t, mut x) = (vec![0.0], vec![offset]);
     for k in 1..=steps {
         s.step_to(k as f64 * dt).unwrap();
         t.push(s.time());
-        x.push(s.outputs().position[1]);
+        x.push(s.outputs().position[i]);
     }
     period_and_decay(&t, &x)
+}
+
+fn decay(shape: SectionShape, offset: f64, dt: f64, steps: usize) -> (f64, Vec<f64>) {
+    decay_of(free(shape, Dof::Heave), Dof::Heave, offset, dt, steps)
 }
 
 #[test]
@@ -119,6 +140,39 @@ fn box_heave_decay_matches_the_linear_prediction() {
     let measured_zeta = (peaks[0] / peaks[2]).ln() / (4.0 * PI);
     println!(
         "box: natural period {period:.4} s, linear prediction {predicted:.4} s ({:+.2}%); damping ratio from the decay {measured_zeta:.5}, predicted {zeta:.5}",
+        100.0 * (period / predicted - 1.0)
+    );
+    assert!(
+        (period / predicted - 1.0).abs() < 0.02,
+        "{period} vs {predicted}"
+    );
+    assert!(
+        (measured_zeta / zeta - 1.0).abs() < 0.15,
+        "{measured_zeta} vs {zeta}"
+    );
+}
+
+#[test]
+fn box_roll_decay_matches_the_linear_prediction() {
+    // Box B = 20, T = 10, free in roll about the body origin (sway and heave held), neutrally
+    // buoyant, centre of gravity 7 m below the waterline (GM = KB + BM - KG = 5 + 3.33 - 3),
+    // radius of gyration 7 m, released at 5 degrees.
+    let m = RHO * 200.0;
+    let (zg, k) = (-7.0, 7.0);
+    let mut c = free(SectionShape::Box, Dof::Roll);
+    c.body.mass = m;
+    c.body.inertia = m * k * k;
+    c.body.cog_z = zg;
+    // Restoring about the origin: the pressure part rho g (B^3/12 - A T/2) and the weight's
+    // moment -m g z_G; inertia about the origin.
+    let c44 = RHO * G * (20f64.powi(3) / 12.0 - 200.0 * 5.0) - m * G * zg;
+    let i44 = m * (k * k + zg * zg);
+    let (wn, zeta) = predicted(SectionShape::Box, Dof::Roll, i44, c44, &[0.55, 0.65, 0.75]);
+    let (period, peaks) = decay_of(c, Dof::Roll, 5f64.to_radians(), 0.1, 400);
+    let predicted = 2.0 * PI / wn;
+    let measured_zeta = (peaks[0] / peaks[2]).ln() / (4.0 * PI);
+    println!(
+        "box roll: natural period {period:.4} s, linear prediction {predicted:.4} s ({:+.2}%); damping ratio from the decay {measured_zeta:.5}, predicted {zeta:.5}",
         100.0 * (period / predicted - 1.0)
     );
     assert!(
