@@ -271,7 +271,10 @@ pub struct MeshParams {
 pub struct SolverParams {
     /// `solver.formulation`; default bandyk.
     pub formulation: Formulation,
-    /// `solver.step` \[s], the largest internal time step; default 0.05; range (0, 1e3].
+    /// `solver.step` \[s], the largest internal time step; 0 (the default) takes 20 steps per
+    /// period of the shortest wave the free surface is sized for (`mesh.wave_frequency` or the
+    /// fastest forcing; in unbounded fluid the fastest forcing, or 0.05 s); range 0 or (0, 1e3],
+    /// and on a free surface at least 5 steps per that period.
     pub step: f64,
 }
 
@@ -392,7 +395,7 @@ impl Default for Config {
             },
             solver: SolverParams {
                 formulation: Formulation::Bandyk,
-                step: 0.05,
+                step: 0.0,
             },
             motion,
             ramp_time: -1.0,
@@ -498,7 +501,7 @@ impl Config {
         if m.wave_frequency != 0.0 {
             check_range("mesh.wave_frequency", m.wave_frequency, 0.01, 100.0, false)?;
         }
-        check_range("solver.step", self.solver.step, 0.0, 1e3, true)?;
+        check_range("solver.step", self.solver.step, 0.0, 1e3, false)?;
         for d in Dof::ALL {
             let mo = &self.motion[d.index()];
             let n = d.name();

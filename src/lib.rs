@@ -17,6 +17,7 @@ pub mod forces;
 pub mod formulations;
 pub mod geometry;
 pub mod green;
+pub mod implicit;
 pub mod math;
 pub mod motion;
 pub mod plot;

@@ -34,8 +34,10 @@ use crate::formulations;
 use crate::geometry::freesurface::GridSpec;
 use crate::geometry::panels::PanelPlan;
 use crate::geometry::{FreeSurfaceGrid, Pose, Section, WettedSurface};
+use crate::implicit::{FrozenOperator, Newton};
 use crate::math::{Real, Vec2};
 use crate::motion::{DofState, extrapolate, prescribed};
+use faer::Mat;
 use std::sync::Arc;
 use std::time::{Duration, Instant};
 
@@ -249,6 +251,9 @@ pub struct Simulation {
     body: [DofState; 3],
     rigid: RigidBody,
     explicit_coupling: bool,
+    newton: Option<Newton>,
+    /// The internal step (`solver.step`, or its automatic value).
+    step: Real,
 }
 
 /// Mass properties of the rigid body.
@@ -316,6 +321,34 @@ fn deep_water_wavelength(g: Real, sigma: Real) -> Real {
     2.0 * std::f64::consts::PI * g / (sigma * sigma)
 }
 
+/// Eigenvalues (re, im) of a square matrix.
+fn spectrum(d: &Mat<Real>) -> Vec<(Real, Real)> {
+    let m = nalgebra::DMatrix::<Real>::from_fn(d.nrows(), d.ncols(), |i, k| d[(i, k)]);
+    m.complex_eigenvalues()
+        .iter()
+        .map(|z| (z.re, z.im))
+        .collect()
+}
+
+/// Steps longer than this fraction of the explicit limit `STABILITY_LIMIT / omega_max` iterate the
+/// free-surface step with the frozen Jacobian ([`crate::implicit`]); shorter ones by fixed point.
+const NEWTON_FROM: Real = 0.5;
+
+/// Newton corrections go on until one is this fraction of the first (at least two, at most
+/// NEWTON_MAX_ITERATIONS; not reaching it stops the step with an error).
+const NEWTON_GAIN: Real = 0.01;
+const NEWTON_MAX_ITERATIONS: usize = 6;
+
+/// The automatic step (`solver.step = 0`): this many steps per period of the shortest wave the
+/// free surface is sized for (or of the fastest forcing in unbounded fluid).
+const AUTO_STEPS_PER_PERIOD: Real = 20.0;
+
+/// The automatic step in unbounded fluid without harmonic motion \[s].
+const AUTO_STEP_UNBOUNDED: Real = 0.05;
+
+/// Fewer steps per period of the shortest wave the free surface is sized for are refused.
+const MIN_STEPS_PER_PERIOD: Real = 5.0;
+
 impl Simulation {
     /// Validate the configuration, build the geometry and evaluate the outputs at t = 0.
     pub fn new(config: Config) -> Result<Self> {
@@ -355,6 +388,24 @@ impl Simulation {
         }
         let block = Arc::new(FreeSurfaceBlock::new(&fs));
         let nf = fs.len();
+        let forcing = config
+            .motion
+            .iter()
+            .filter(|d| d.mode == MotionMode::Harmonic && d.amplitude > 0.0)
+            .map(|d| d.frequency)
+            .fold(0.0, Real::max);
+        // The shortest period the step must resolve: of the waves the free surface is sized for,
+        // or of the forcing.
+        let period = if fsurf {
+            Some(
+                Self::design_frequencies(&config, &section, &wetted0)
+                    .0
+                    .max(forcing),
+            )
+        } else {
+            (forcing > 0.0).then_some(forcing)
+        }
+        .map(|w| 2.0 * std::f64::consts::PI / w);
         let rigid = Self::rigid_body(&config, &section, &wetted0);
         let mut s = Self {
             config,
@@ -378,6 +429,8 @@ impl Simulation {
             body: [DofState::default(); 3],
             rigid,
             explicit_coupling: false,
+            newton: None,
+            step: Real::NAN,
         };
         for d in Dof::ALL {
             let m = &s.config.motion[d.index()];
@@ -390,23 +443,56 @@ impl Simulation {
             }
         }
         s.reevaluate()?;
-        if !s.fs.is_empty() {
-            let omega = s.fastest_free_surface_mode()?;
-            s.stable_step = STABILITY_LIMIT / omega;
-            let h = s.config.solver.step;
-            if h > s.stable_step {
-                return Err(Error::parameter(
-                    "solver.step",
-                    h,
-                    &format!(
-                        "the free-surface time stepping is stable only for steps up to {:.4} s on this grid (fastest free-surface mode {omega:.3} rad/s, spacing next to the body {:.4} m): reduce solver.step, or lower mesh.fs_refinement / mesh.fs_nodes_per_wavelength",
-                        s.stable_step,
-                        s.near_spacing(),
-                    ),
-                ));
-            }
-            if s.fs.len() <= SPECTRUM_CHECK_NODES {
-                s.check_free_surface_spectrum()?;
+        let auto = s.config.solver.step == 0.0;
+        let per_period = |n: Real| period.map(|t| t / n);
+        if s.fs.is_empty() {
+            s.step = if auto {
+                per_period(AUTO_STEPS_PER_PERIOD).unwrap_or(AUTO_STEP_UNBOUNDED)
+            } else {
+                s.config.solver.step
+            };
+            return Ok(s);
+        }
+        let omega = s.fastest_free_surface_mode()?;
+        s.stable_step = STABILITY_LIMIT / omega;
+        let period = period.expect("a free surface has a design period");
+        let small = s.fs.len() <= SPECTRUM_CHECK_NODES;
+        let h = match (auto, small) {
+            (false, _) => s.config.solver.step,
+            (true, true) => period / AUTO_STEPS_PER_PERIOD,
+            (true, false) => (period / AUTO_STEPS_PER_PERIOD).min(0.95 * s.stable_step),
+        };
+        if h > s.stable_step && !small {
+            return Err(Error::parameter(
+                "solver.step",
+                h,
+                &format!(
+                    "on a free surface of more than {SPECTRUM_CHECK_NODES} nodes the time stepping is explicit and stable only for steps up to {:.4} s on this grid (fastest free-surface mode {omega:.3} rad/s, spacing next to the body {:.4} m): reduce solver.step, or lower mesh.fs_refinement / mesh.fs_nodes_per_wavelength",
+                    s.stable_step,
+                    s.near_spacing(),
+                ),
+            ));
+        }
+        if h > period / MIN_STEPS_PER_PERIOD * (1.0 + 1e-9) {
+            return Err(Error::parameter(
+                "solver.step",
+                h,
+                &format!(
+                    "the step must resolve the shortest wave the free surface is sized for (period {period:.4} s, from the forcing frequency or mesh.wave_frequency) with at least {MIN_STEPS_PER_PERIOD} steps: at most {:.4} s (0, the default, takes {AUTO_STEPS_PER_PERIOD} steps per period)",
+                    period / MIN_STEPS_PER_PERIOD
+                ),
+            ));
+        }
+        s.step = h;
+        if small {
+            let d = s.dirichlet_to_neumann()?;
+            s.check_free_surface_spectrum(&d)?;
+            if h > NEWTON_FROM * s.stable_step {
+                s.newton = Some(Newton::new(FrozenOperator::new(
+                    d,
+                    &s.fs.nu,
+                    s.config.fluid.gravity,
+                )));
             }
         }
         Ok(s)
@@ -416,8 +502,8 @@ impl Simulation {
     /// `zeta_tt = -g D zeta` (D the discrete Dirichlet-to-Neumann map) is neutrally stable only
     /// when every eigenvalue of D is real and non-negative; desingularisation heights above about
     /// 3.5 local spacings give complex pairs, and such a run blows up after tens of periods.
-    fn check_free_surface_spectrum(&self) -> Result<()> {
-        let ev = self.free_surface_spectrum()?;
+    fn check_free_surface_spectrum(&self, d: &Mat<Real>) -> Result<()> {
+        let ev = spectrum(d);
         let scale = ev.iter().map(|z| z.0.hypot(z.1)).fold(0.0, Real::max);
         if let Some(z) = ev
             .iter()
@@ -440,6 +526,13 @@ impl Simulation {
     /// condition homogeneous). `g lambda` are the squared frequencies of the free-surface modes.
     /// An empty list without a free surface.
     pub fn free_surface_spectrum(&self) -> Result<Vec<(Real, Real)>> {
+        Ok(spectrum(&self.dirichlet_to_neumann()?))
+    }
+
+    /// The discrete Dirichlet-to-Neumann map of the free surface with the body at its current
+    /// pose: column `k` is `phi_z` at the nodes due to unit `phi` at node `k` (body condition
+    /// homogeneous).
+    fn dirichlet_to_neumann(&self) -> Result<Mat<Real>> {
         let geo = self
             .geometry
             .as_ref()
@@ -459,48 +552,52 @@ impl Simulation {
         let cols = geo
             .bvp
             .dz_free_surface_many(&sols.iter().collect::<Vec<_>>(), &geo.block);
-        let d = nalgebra::DMatrix::<Real>::from_fn(nf, nf, |i, k| cols[k][i]);
-        Ok(d.complex_eigenvalues()
+        Ok(Mat::<Real>::from_fn(nf, nf, |i, k| cols[k][i]))
+    }
+
+    /// The wave frequencies (highest, lowest) the free surface is sized for: `mesh.wave_frequency`,
+    /// or the harmonic forcing frequencies, or the heave natural frequency estimate when no degree
+    /// of freedom is harmonic.
+    fn design_frequencies(config: &Config, section: &Section, w: &WettedSurface) -> (Real, Real) {
+        let g = config.fluid.gravity;
+        let m = &config.mesh;
+        if m.wave_frequency > 0.0 {
+            return (m.wave_frequency, m.wave_frequency);
+        }
+        let f: Vec<Real> = config
+            .motion
             .iter()
-            .map(|z| (z.re, z.im))
-            .collect())
+            .filter(|d| d.mode == MotionMode::Harmonic && d.amplitude > 0.0)
+            .map(|d| d.frequency)
+            .collect();
+        if f.is_empty() {
+            let (yl, yr) = match w.waterline {
+                Some([l, r]) => (l.x, r.x),
+                None => (0.0, 0.0),
+            };
+            let b = (yr - yl).max(1e-3);
+            let area = ForceWeights::new(w, section.origin_at_rest).submerged_area();
+            let mass = if config.body.mass > 0.0 {
+                config.body.mass
+            } else {
+                config.fluid.density * area
+            };
+            let w0 = (config.fluid.density * g * b / (mass + config.fluid.density * area))
+                .sqrt()
+                .max(0.05);
+            (w0, w0)
+        } else {
+            (
+                f.iter().cloned().fold(0.0, Real::max),
+                f.iter().cloned().fold(Real::INFINITY, Real::min),
+            )
+        }
     }
 
     fn grid(config: &Config, section: &Section, w: &WettedSurface) -> Result<FreeSurfaceGrid> {
         let g = config.fluid.gravity;
         let m = &config.mesh;
-        let (short, long) = if m.wave_frequency > 0.0 {
-            (m.wave_frequency, m.wave_frequency)
-        } else {
-            let f: Vec<Real> = config
-                .motion
-                .iter()
-                .filter(|d| d.mode == MotionMode::Harmonic && d.amplitude > 0.0)
-                .map(|d| d.frequency)
-                .collect();
-            if f.is_empty() {
-                let (yl, yr) = match w.waterline {
-                    Some([l, r]) => (l.x, r.x),
-                    None => (0.0, 0.0),
-                };
-                let b = (yr - yl).max(1e-3);
-                let area = ForceWeights::new(w, section.origin_at_rest).submerged_area();
-                let mass = if config.body.mass > 0.0 {
-                    config.body.mass
-                } else {
-                    config.fluid.density * area
-                };
-                let w0 = (config.fluid.density * g * b / (mass + config.fluid.density * area))
-                    .sqrt()
-                    .max(0.05);
-                (w0, w0)
-            } else {
-                (
-                    f.iter().cloned().fold(0.0, Real::max),
-                    f.iter().cloned().fold(Real::INFINITY, Real::min),
-                )
-            }
-        };
+        let (short, long) = Self::design_frequencies(config, section, w);
         let l_short = deep_water_wavelength(g, short);
         let l_long = deep_water_wavelength(g, long);
         let dx = l_short / m.fs_nodes_per_wavelength;
@@ -746,10 +843,27 @@ impl Simulation {
         self.fs.y[k + 1] - self.fs.y[k]
     }
 
-    /// The largest internal step for which the free-surface time stepping is stable on this
-    /// grid \[s] (infinite without a free surface).
+    /// The largest internal step for which the fixed-point iteration of the free-surface step
+    /// is stable on this grid \[s] (infinite without a free surface); longer steps are iterated
+    /// with the frozen Jacobian ([`crate::implicit`]) on grids of up to 1000 nodes.
     pub fn stable_step(&self) -> Real {
         self.stable_step
+    }
+
+    /// The internal time step \[s]: `solver.step`, or its automatic value (20 steps per period of
+    /// the shortest wave the free surface is sized for) when that is 0.
+    pub fn step(&self) -> Real {
+        self.step
+    }
+
+    /// How many frozen Jacobians (one per distinct step length) have been factorised.
+    pub fn free_surface_jacobians(&self) -> usize {
+        self.newton.as_ref().map_or(0, Newton::built)
+    }
+
+    /// True when steps of length `h` are iterated with the frozen Jacobian.
+    pub fn newton_step(&self, h: Real) -> bool {
+        self.newton.is_some() && h > NEWTON_FROM * self.stable_step
     }
 
     /// Angular frequency of the fastest free-surface mode, `sqrt(g lambda_max)` with
@@ -838,7 +952,7 @@ impl Simulation {
         if span <= 1e-12 * (1.0 + self.time.abs()) {
             return Ok(());
         }
-        let h = self.config.solver.step;
+        let h = self.step;
         let n = (span / h * (1.0 - 1e-12)).ceil().max(1.0) as usize;
         let t0 = self.time;
         for k in 1..=n {
@@ -1292,15 +1406,50 @@ impl Simulation {
         let nf = y0[0].len();
         let mut y = y0.clone();
         let tf = Instant::now();
-        for c in 0..2 {
-            for k in 0..nf {
-                y[c][k] += h * y0d1[c][k] + 0.5 * h * h * y0d2[c][k];
+        // Beyond the explicit limit: Newton with the frozen Jacobian, from the Hermite step of the
+        // frozen operator with the forcing's rate of the last step,
+        // J0 dy = h y0' + (h^2/2 - h^3/12 L0) f',  f' = y0'' - L0 y0'.
+        let jacobian = match self.newton.as_mut() {
+            Some(nw) if h > NEWTON_FROM * self.stable_step => Some(nw.jacobian(h)?),
+            _ => None,
+        };
+        if let (Some(j), Some(nw)) = (&jacobian, &self.newton) {
+            let op = nw.operator();
+            let ly1 = op.apply(&y0d1);
+            let fp: [Vec<Real>; 2] =
+                std::array::from_fn(|c| (0..nf).map(|k| y0d2[c][k] - ly1[c][k]).collect());
+            let lfp = op.apply(&fp);
+            let r: [Vec<Real>; 2] = std::array::from_fn(|c| {
+                (0..nf)
+                    .map(|k| h * y0d1[c][k] + 0.5 * h * h * fp[c][k] - h * h * h / 12.0 * lfp[c][k])
+                    .collect()
+            });
+            let dy = j.solve(&r);
+            for c in 0..2 {
+                for k in 0..nf {
+                    y[c][k] += dy[c][k];
+                }
+            }
+        } else {
+            for c in 0..2 {
+                for k in 0..nf {
+                    y[c][k] += h * y0d1[c][k] + 0.5 * h * h * y0d2[c][k];
+                }
             }
         }
         self.profile.free_surface += tf.elapsed();
         let mut body = bp;
         let iterations = if nf == 0 && free.is_empty() { 0 } else { 2 };
-        for _ in 0..iterations {
+        let mut corrections: Vec<Real> = Vec::new();
+        let mut k = 0;
+        // Two corrections; with the frozen Jacobian more while they have not gained a factor
+        // NEWTON_GAIN on the first (the body far from its initial pose).
+        while k < iterations
+            || (jacobian.is_some()
+                && k < NEWTON_MAX_ITERATIONS
+                && corrections[k - 1] > NEWTON_GAIN * corrections[0])
+        {
+            k += 1;
             let ev = self.evaluate(&geo, &y[0], &y[1])?;
             let (e1, e2) = self.rates(&geo.fs, &ev, &y[0], &y[1]);
             let tf = Instant::now();
@@ -1311,7 +1460,20 @@ impl Simulation {
                         0.5 * h * (y0d1[c][k] + e1[c][k]) + h * h / 12.0 * (y0d2[c][k] - e2[c][k]);
                 }
             }
-            y = yc;
+            match &jacobian {
+                Some(j) => {
+                    let r: [Vec<Real>; 2] =
+                        std::array::from_fn(|c| (0..nf).map(|k| yc[c][k] - y[c][k]).collect());
+                    let dy = j.solve(&r);
+                    corrections.push(dy.iter().flatten().map(|v| v * v).sum::<Real>().sqrt());
+                    for c in 0..2 {
+                        for k in 0..nf {
+                            y[c][k] += dy[c][k];
+                        }
+                    }
+                }
+                None => y = yc,
+            }
             for &i in &free {
                 let a1 = ev.acceleration[i];
                 body[i].v = b0[i].v + 0.5 * h * (b0[i].a + a1);
@@ -1328,6 +1490,17 @@ impl Simulation {
                 }
             }
         }
+        // The frozen Jacobian stands for the body-exact one while the body stays near its
+        // initial pose; far from it the iteration stops contracting.
+        if let ([first, ..], [.., a, b]) = (&corrections[..], &corrections[..])
+            && b > &(NEWTON_GAIN * first)
+        {
+            return Err(Error::numerical(format!(
+                "at t = {t1:.6} s the free-surface iteration does not converge at the step {h:.6} s (corrections {first:.3e} ... {a:.3e}, {b:.3e} in {} iterations): the free-surface operator is too far from the one frozen at the initial pose (a large motion, or Kang's body-frame conditions in rotation) for steps beyond {:.4} s on this grid; reduce solver.step",
+                corrections.len(),
+                NEWTON_FROM * self.stable_step
+            )));
+        }
         // Final evaluation with the corrected state: rates for the next step and outputs.
         let ev = self.evaluate(&geo, &y[0], &y[1])?;
         let (d1, d2) = self.rates(&geo.fs, &ev, &y[0], &y[1]);
@@ -1338,13 +1511,13 @@ impl Simulation {
         {
             return Err(Error::numerical(format!(
                 "at t = {t1:.6} s the free surface blew up (non-finite or huge values): reduce solver.step (now {} s)",
-                self.config.solver.step
+                self.step
             )));
         }
         if let Some(y_at) = grid_scale_oscillation(&geo.fs, &y[0]) {
             return Err(Error::numerical(format!(
                 "at t = {t1:.6} s the free surface is blowing up: a node-to-node oscillation near y = {y_at:.3} m has grown to the size of the waves: reduce solver.step (now {} s)",
-                self.config.solver.step
+                self.step
             )));
         }
         // No limit on the free-surface slope: the conditions are linearised on z = 0 and hold
@@ -1357,7 +1530,7 @@ impl Simulation {
                 return Err(Error::numerical(format!(
                     "at t = {t1:.6} s the free {} motion blew up: reduce solver.step (now {} s)",
                     Dof::ALL[i].name(),
-                    self.config.solver.step
+                    self.step
                 )));
             }
         }

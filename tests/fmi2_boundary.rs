@@ -386,7 +386,7 @@ fn unknown_value_references_wrong_types_and_nan_inputs_are_errors() {
 fn invalid_parameters_fail_initialization_naming_the_parameter() {
     for (name, value, expect) in [
         ("section.radius", -1.0, "section.radius"),
-        ("solver.step", 0.0, "solver.step"),
+        ("solver.step", -1.0, "solver.step"),
         ("fluid.density", f64::NAN, "fluid.density"),
     ] {
         let f = Fmu::new();

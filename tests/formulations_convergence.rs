@@ -154,7 +154,8 @@ fn kang_breaks_down_with_roll_and_reports_it() {
         );
     }
     // With the added roll (45 degrees at 0.6 sigma) the free-surface conditions resolved in
-    // the body frame blow up on the paper's grid, and the run says so.
+    // the body frame blow up on the paper's grid, and the run says so (the free-surface
+    // iteration stops converging, or the solution grows).
     for figure in [6, 8] {
         let c = case(figure);
         let e = c
@@ -164,7 +165,8 @@ fn kang_breaks_down_with_roll_and_reports_it() {
         assert_eq!(e.kind(), ErrorKind::Numerical);
         let m = e.to_string();
         assert!(
-            (m.contains("blew up") || m.contains("blowing up")) && m.contains("solver.step"),
+            (m.contains("blew up") || m.contains("blowing up") || m.contains("does not converge"))
+                && m.contains("solver.step"),
             "{m}"
         );
     }

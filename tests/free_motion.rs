@@ -280,7 +280,8 @@ fn kirchhoff_box_keeps_its_energy() {
         c.motion[i].amplitude = 0.0;
         c.motion[i].initial_velocity = v0[i];
     }
-    let dt = c.solver.step;
+    let dt = 0.05;
+    c.solver.step = dt;
     let mut s = Simulation::new(c).unwrap();
     let rb = s.rigid_body_properties();
     assert_eq!(rb.cog, accpot::math::Vec2::zeros());

@@ -2,9 +2,10 @@
 //! a message saying what happened and what to change, and leaves the instance at its last good
 //! state, from which a saved FMU state restores and the run goes on.
 //!
-//! - a `solver.step` far above the free-surface stability limit: refused at initialization;
-//!   a communication step far too large cannot blow up (internal steps are at most
-//!   `solver.step`);
+//! - a `solver.step` that does not resolve the waves (fewer than 5 steps per period), or, on a
+//!   grid of more than 1000 free-surface nodes, above the explicit stability limit: refused at
+//!   initialization; a communication step far too large cannot blow up (internal steps are at
+//!   most `solver.step`);
 //! - Kang's formulation with 45 degrees of roll on the paper's grid at 20 steps per period: the
 //!   free-surface stepping goes unstable; restoring the state of the last period start and
 //!   halving the communication step completes the run (FMI 2.0 and 3.0), bit for bit as an
@@ -143,14 +144,31 @@ impl Drop for Fmu {
 
 #[test]
 fn a_time_step_far_too_large_is_refused_at_initialization() {
+    // Fewer than 5 steps per period of the waves the grid is sized for (T = 3.93 s here).
     let f = Fmu::new(&[("solver.step", 10.0)]);
+    assert_eq!(unsafe { fmi2ExitInitializationMode(f.c) }, fmi2Error);
+    let m = f.last_error();
+    assert!(
+        m.contains("solver.step")
+            && m.contains("at least 5 steps")
+            && m.contains("at most 0.7854 s"),
+        "{m}"
+    );
+    assert_eq!(f.mode(), Mode::Error);
+    // On a grid of more than 1000 nodes the step is explicit: above its stability limit it is
+    // refused, naming the limit.
+    let f = Fmu::new(&[
+        ("mesh.fs_nodes_per_wavelength", 200.0),
+        ("mesh.fs_wavelengths", 4.0),
+        ("mesh.beach_wavelengths", 2.0),
+        ("solver.step", 0.5),
+    ]);
     assert_eq!(unsafe { fmi2ExitInitializationMode(f.c) }, fmi2Error);
     let m = f.last_error();
     assert!(
         m.contains("solver.step") && m.contains("stable only for steps up to"),
         "{m}"
     );
-    assert_eq!(f.mode(), Mode::Error);
     // A communication step far larger than solver.step is sub-stepped and cannot blow up.
     let f = Fmu::new(&[]);
     unsafe {
@@ -235,7 +253,7 @@ fn kang_with_large_roll_blows_up_and_restore_and_retry_completes() {
     assert!(*t_fail < t_end - 1.0, "{t_fail}");
     assert!(
         m.starts_with("fmi2DoStep: ")
-            && m.contains("node-to-node oscillation")
+            && (m.contains("node-to-node oscillation") || m.contains("does not converge"))
             && m.contains("reduce solver.step")
             && m.contains("SetFMUstate")
             && m.contains("smaller communication step"),
@@ -278,7 +296,8 @@ fn kang_with_large_roll_blows_up_and_restore_and_retry_completes() {
             (f - g).abs() / g.abs()
         })
         .collect();
-    let onset = off.iter().position(|&d| d > 1e-3).expect("the force grows");
+    // (The free-surface iteration may stop converging before the force is off by 0.1 %.)
+    let onset = off.iter().position(|&d| d > 1e-3).unwrap_or(off.len());
     let steps_to_detection = off.len() - onset;
     println!(
         "kang with roll: DoStep from t = {t_fail:.4} s failed, {steps_to_detection} steps after the heave force left the stable run's by 0.1 %; \

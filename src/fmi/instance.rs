@@ -560,9 +560,9 @@ impl Instance {
                     "{e}. The instance keeps its last good internal step; to go on, restore an FMU state saved before the failure (SetFMUstate)"
                 );
                 if e.message().contains("solver.step") {
+                    let internal = self.sim.as_ref().map_or(h, |s| s.step().min(h));
                     m.push_str(&format!(
-                        " and continue with a smaller communication step: the internal step is min(h, solver.step), {:.6} s here",
-                        self.config.solver.step.min(h)
+                        " and continue with a smaller communication step: the internal step is min(h, solver.step), {internal:.6} s here"
                     ));
                 }
                 Err(Error::numerical(m))

@@ -1,0 +1,128 @@
+//! Steps beyond the explicit free-surface limit (the Newton iteration with the frozen Jacobian,
+//! `src/implicit.rs`) and the automatic default step: the same coefficients as fine fixed-point
+//! steps, no growth over a long run at a step far beyond the limit, and the step rules.
+
+use accpot::analysis::forced_coefficients;
+use accpot::{Config, Dof, ErrorKind, Simulation};
+use std::f64::consts::PI;
+
+const SIGMA: f64 = 1.6;
+
+fn period() -> f64 {
+    2.0 * PI / SIGMA
+}
+
+#[test]
+fn the_default_step_is_twenty_per_period_and_beyond_the_explicit_limit() {
+    let s = Simulation::new(Config::default()).unwrap();
+    let h = s.step();
+    assert!((h - period() / 20.0).abs() < 1e-12, "{h}");
+    assert!(h > s.stable_step(), "{h} {}", s.stable_step());
+    assert!(s.newton_step(h));
+    // Steps computed as differences of growing times differ in their last bits; they share one
+    // Jacobian (a coarse grid, 2000 steps to t = 393 s).
+    let mut c = Config::default();
+    c.mesh.body_panels = 40;
+    c.mesh.fs_nodes_per_wavelength = 10.0;
+    let mut coarse = Simulation::new(c).unwrap();
+    assert!(coarse.newton_step(coarse.step()));
+    let hc = coarse.step();
+    let distinct: std::collections::BTreeSet<u64> = (1..=2000)
+        .map(|k| (k as f64 * hc - (k - 1) as f64 * hc).to_bits())
+        .collect();
+    for k in 1..=2000 {
+        coarse.step_to(k as f64 * hc).unwrap();
+    }
+    println!(
+        "{} distinct step lengths, {} Jacobian(s)",
+        distinct.len(),
+        coarse.free_surface_jacobians()
+    );
+    assert!(distinct.len() > 1);
+    assert_eq!(coarse.free_surface_jacobians(), 1);
+    // Half the explicit limit and less: the fixed-point iteration.
+    let mut c = Config::default();
+    c.solver.step = 0.4 * s.stable_step();
+    let f = Simulation::new(c).unwrap();
+    assert!(!f.newton_step(f.step()));
+}
+
+#[test]
+fn heave_coefficients_beyond_the_explicit_limit_equal_those_of_fine_steps() {
+    let c = Config::default();
+    let fine = forced_coefficients(&c, Dof::Heave, 7, 80).unwrap();
+    let limit = Simulation::new(c.clone()).unwrap().stable_step();
+    for (nt, tol_a, tol_b) in [(20, 1e-4, 2e-4), (12, 1e-4, 1e-3)] {
+        assert!(period() / nt as f64 > limit, "NT {nt} is beyond the limit");
+        let r = forced_coefficients(&c, Dof::Heave, 7, nt).unwrap();
+        let da = r.added_mass[1] / fine.added_mass[1] - 1.0;
+        let db = r.damping[1] / fine.damping[1] - 1.0;
+        println!(
+            "NT {nt} (step {:.3} s, explicit limit {limit:.3} s) against NT 80: a33 {da:+.2e}, b33 {db:+.2e}",
+            period() / nt as f64
+        );
+        assert!(da.abs() < tol_a && db.abs() < tol_b, "NT {nt}: {da} {db}");
+    }
+}
+
+#[test]
+fn a_step_far_beyond_the_explicit_limit_stays_bounded_over_many_periods() {
+    // T/8 = 3.35 times the explicit limit, 60 periods: the heave force amplitude of the last
+    // period equals that of period 30 (the start-up transient has decayed to 1e-5 by then, as
+    // at fine steps; the fixed-point iteration is unstable beyond omega h = 2.07).
+    let mut c = Config::default();
+    c.solver.step = period() / 8.0;
+    let mut s = Simulation::new(c).unwrap();
+    assert!(s.step() > 3.0 * s.stable_step());
+    let mut amp = Vec::new();
+    let mut f = Vec::new();
+    let mut top: f64 = 0.0;
+    for k in 1..=60 * 8 {
+        s.step_to(k as f64 * period() / 8.0).unwrap();
+        f.push(s.outputs().force_total[1]);
+        let (zeta, _) = s.free_surface_state();
+        top = top.max(zeta.iter().fold(0.0, |m: f64, z| m.max(z.abs())));
+        if k % 8 == 0 {
+            // First harmonic over the period.
+            let (mut a, mut b) = (0.0, 0.0);
+            for (j, v) in f.iter().enumerate() {
+                let w = 2.0 * PI * (j + 1) as f64 / 8.0;
+                a += v * w.cos();
+                b += v * w.sin();
+            }
+            amp.push(2.0 / 8.0 * a.hypot(b));
+            f.clear();
+        }
+    }
+    let change = amp[59] / amp[29] - 1.0;
+    println!(
+        "T/8: heave force amplitude period 10 {:.6e}, 20 {:.6e}, 30 {:.6e}, 40 {:.6e}, 60 {:.6e} (60 against 30: {change:+.2e}); largest elevation {top:.4} m",
+        amp[9], amp[19], amp[29], amp[39], amp[59]
+    );
+    assert!(change.abs() < 1e-4, "{change}");
+    assert!(top < 0.2, "{top}");
+}
+
+#[test]
+fn too_few_steps_per_period_are_refused_naming_the_limit() {
+    let mut c = Config::default();
+    c.solver.step = period() / 4.0;
+    let e = Simulation::new(c).expect_err("4 steps a period");
+    assert_eq!(e.kind(), ErrorKind::InvalidParameter);
+    let m = e.to_string();
+    assert!(
+        m.contains("solver.step") && m.contains("at least 5 steps"),
+        "{m}"
+    );
+    let mut c = Config::default();
+    c.solver.step = period() / 5.0 * (1.0 - 1e-9);
+    assert!(Simulation::new(c).is_ok());
+}
+
+#[test]
+fn unbounded_fluid_takes_twenty_steps_per_forcing_period() {
+    let mut c = Config::default();
+    c.fluid.free_surface = false;
+    let s = Simulation::new(c).unwrap();
+    assert!((s.step() - period() / 20.0).abs() < 1e-12, "{}", s.step());
+}
