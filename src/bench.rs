@@ -9,8 +9,9 @@
 //! own time on the CPU. The step with the acceleration potential over the step without it is
 //! `step / (step - a)`, `a` the time spent on what only the acceleration potential needs: the
 //! psi_i and phi_t^M solves with their free-surface derivatives and M*, and the phi_t body
-//! condition. The real-time factor is given at the configured step (`solver.step`, 0.05 s), and
-//! with the same cost per step at T/50 and at 0.99 x the free-surface stability limit.
+//! condition. The real-time factor is given at the default step (`solver.step` = 0: T/20, beyond
+//! the explicit free-surface limit, iterated with the frozen Jacobian of [`crate::implicit`]),
+//! and with the same cost per step at T/50.
 //!
 //! The equal-accuracy cost ([`equal_accuracy`]): the heave added mass and damping of the
 //! semicircle R = 10 m half submerged in forced heave (0.1 m at 1.6 rad/s), at the paper's
@@ -65,7 +66,7 @@ pub struct StepCost {
     pub cpu: Option<(Duration, Duration)>,
     /// The internal time step used \[s].
     pub dt: f64,
-    /// The stability limit of the free-surface time stepping on this grid \[s].
+    /// The stability limit of the explicit (fixed-point) free-surface step on this grid \[s].
     pub stable_step: f64,
 }
 
@@ -87,20 +88,10 @@ pub fn step_cost(body_panels: usize, steps: u32) -> Result<StepCost> {
     let scale = body_panels as f64 / 150.0;
     c.mesh.body_panels = body_panels;
     c.mesh.fs_nodes_per_wavelength = (25.0 * scale).clamp(8.0, 400.0);
-    let period = 2.0 * std::f64::consts::PI / 1.6;
-    // The step is kept at T/50 unless the finer grid needs less.
-    let mut sim = Simulation::new(c.clone()).or_else(|_| {
-        c.solver.step = 0.02;
-        Simulation::new(c.clone())
-    })?;
-    let dt = sim.stable_step().min(period / 50.0) * 0.99;
-    let dt = if dt < c.solver.step {
-        dt
-    } else {
-        c.solver.step.min(period / 50.0)
-    };
-    c.solver.step = dt;
-    sim = Simulation::new(c)?;
+    // The default step: T/20 (on grids of more than 1000 free-surface nodes, which step
+    // explicitly, at most 0.95 x the stability limit).
+    let mut sim = Simulation::new(c)?;
+    let dt = sim.step();
     for k in 1..=5 {
         sim.step_to(k as f64 * dt)?;
     }
@@ -189,8 +180,8 @@ pub fn peak_memory() -> Option<u64> {
 const SIGMA: f64 = 1.6;
 
 /// The NT (steps per period) the equal-accuracy study chooses from.
-pub const EQUAL_ACCURACY_NT: [usize; 17] = [
-    10, 12, 15, 20, 25, 30, 40, 50, 75, 100, 150, 200, 300, 400, 600, 800, 1000,
+pub const EQUAL_ACCURACY_NT: [usize; 20] = [
+    5, 6, 8, 10, 12, 15, 20, 25, 30, 40, 50, 75, 100, 150, 200, 300, 400, 600, 800, 1000,
 ];
 /// The accuracy target: the larger relative error of a'33 and b'33 against the reference.
 pub const EQUAL_ACCURACY_TARGET: f64 = 0.05;
@@ -509,11 +500,9 @@ pub fn run(json: bool, sweep: &[usize]) -> Result<String> {
     let step = paper.step.as_secs_f64();
     let extra = paper.acceleration.as_secs_f64();
     let accel_over_velocity = step / (step - extra);
-    // The same step cost at the communication step T/50 (the work of a step does not
-    // depend on its length).
+    // The same step cost at the communication step T/50 (iterated like the default
+    // step, so its work per step is the same).
     let rtf_t50 = 2.0 * std::f64::consts::PI / 1.6 / 50.0 / step;
-    // And at the coarsest stable step (99% of the free-surface stability limit).
-    let rtf_stable = 0.99 * paper.stable_step / step;
     let cpu = paper.cpu.map(|(st, lu)| {
         (
             st.as_secs_f64(),
@@ -558,10 +547,6 @@ pub fn run(json: bool, sweep: &[usize]) -> Result<String> {
             ("dt_s".into(), json_number(paper.dt)),
             ("stable_step_s".into(), json_number(paper.stable_step)),
             ("realtime_factor_at_t_over_50".into(), json_number(rtf_t50)),
-            (
-                "realtime_factor_at_stability_limit".into(),
-                json_number(rtf_stable),
-            ),
             ("step_cpu_ms".into(), opt(cpu.map(|c| c.0 * 1e3))),
             ("lu_cpu_ms".into(), opt(cpu.map(|c| c.1 * 1e3))),
             ("step_over_lu_cpu".into(), opt(cpu.map(|c| c.2))),
@@ -650,7 +635,7 @@ pub fn run(json: bool, sweep: &[usize]) -> Result<String> {
         s += &format!("  {n:<16}{:>9.3} ms\n", ms(t));
     }
     s += &format!(
-        "  whole step      {:>9.3} ms; one LU {:.3} ms; step / LU = {:.2}\n  acceleration potential (phi_t^M, psi solves and the phi_t body condition): {:.3} ms, step / step without it = {:.3}\n  real-time factor {:.1} at the step {:.4} s ({:.1} at T/50, {:.1} at 0.99 x the free-surface stability limit {:.4} s); peak memory {}\n",
+        "  whole step      {:>9.3} ms; one LU {:.3} ms; step / LU = {:.2}\n  acceleration potential (phi_t^M, psi solves and the phi_t body condition): {:.3} ms, step / step without it = {:.3}\n  real-time factor {:.1} at the default step {:.4} s = T/{:.0} ({:.1} at T/50; explicit free-surface stability limit {:.4} s); peak memory {}\n",
         ms(paper.step),
         ms(paper.lu),
         step / paper.lu.as_secs_f64(),
@@ -658,8 +643,8 @@ pub fn run(json: bool, sweep: &[usize]) -> Result<String> {
         accel_over_velocity,
         paper.realtime_factor,
         paper.dt,
+        2.0 * std::f64::consts::PI / 1.6 / paper.dt,
         rtf_t50,
-        rtf_stable,
         paper.stable_step,
         memory
             .map(|m| format!("{:.1} MiB", m as f64 / 1048576.0))
