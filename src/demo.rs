@@ -22,6 +22,9 @@ pub fn reference(section: &str, i: usize, j: usize) -> Option<(f64, f64)> {
     Some((a, b))
 }
 
+/// Steps per period of the demo run (the solver's default step).
+const STEPS_PER_PERIOD: usize = 20;
+
 /// Run the demo and write `demo.csv`, `demo.json` and `demo.png` into `dir`; returns the text
 /// report.
 pub fn run(dir: &Path) -> Result<String> {
@@ -35,7 +38,7 @@ pub fn run(dir: &Path) -> Result<String> {
     let config = Config::default();
     let rho = config.fluid.density;
     let t = std::time::Instant::now();
-    let c = forced_coefficients(&config, Dof::Heave, 7, 50)?;
+    let c = forced_coefficients(&config, Dof::Heave, 7, STEPS_PER_PERIOD)?;
     let wall = t.elapsed().as_secs_f64();
     let (a_ref, b_ref) = reference("semicircle", 1, 1).expect("reference data present");
     let a = c.added_mass[1] / rho;
@@ -43,7 +46,7 @@ pub fn run(dir: &Path) -> Result<String> {
     let simulated = c.series.last().map(|o| o.time).unwrap_or(0.0);
     let mut report = format!(
         "accpot demo: forced heave of the half-submerged circle, R = 10 m, amplitude 0.1 m, sigma = 1.6 rad/s\n\
-         {} time steps of T/50 over 7 periods ({simulated:.2} s simulated) in {wall:.2} s wall time\n\n\
+         {} time steps of T/{STEPS_PER_PERIOD} over 7 periods ({simulated:.2} s simulated) in {wall:.2} s wall time\n\n\
          heave coefficients per unit length (over rho):\n\
          {:<22}{:>12}{:>12}{:>10}\n\
          {:<22}{:>12.4}{:>12.4}{:>9.2}%\n\

@@ -28,7 +28,7 @@ SECTION:  --section circle|box|offsets  [--radius R] [--beam B] [--draft T]
           [--offsets FILE] [--submergence D] [--no-free-surface] [--rho RHO] [--gravity G]
 MOTION:   --dof sway|heave|roll --amplitude A (m, or rad for roll) --sigma S (rad/s)
           [--phase P] [--motion DOF=AMPLITUDE@SIGMA] (another harmonic motion, repeatable)
-          [--steps-per-period NT] (default 50) [--periods P] (default 7; the last 3 are analysed)
+          [--steps-per-period NT] (default 20) [--periods P] (default 7; the last 3 are analysed)
           [--ramp-time S] (default two periods of the slowest motion)
 BODY:     [--free DOF] (repeatable) [--initial DOF=VALUE] [--initial-velocity DOF=VALUE]
           [--mass KG_PER_M] [--inertia KG_M2_PER_M] [--cog-y Y] [--cog-z Z]
@@ -83,7 +83,7 @@ fn parse(args: &[String]) -> Result<Options> {
         config: Config::default(),
         external: [0.0; 3],
         dof: None,
-        steps_per_period: 50,
+        steps_per_period: 20,
         periods: 7,
         json: false,
         duration: None,
