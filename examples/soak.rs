@@ -1,14 +1,38 @@
-//! Soak run: the forced semicircle (the default case) for many steps; reports the drift of the
-//! periodic steady state (force amplitude of the last period against period 5, and the amplitude
-//! at periods 5, 10, 20, 50, ... to tell the start-up transient from a drift), the resident
-//! memory and the step time at the start and the end.
+//! Soak run: the forced semicircle (the default case, at the default step T/20) for many steps;
+//! reports the drift of the periodic steady state (the first-harmonic amplitude of the heave
+//! force in each period: period 5 and later ones against the last, to tell the start-up
+//! transient from a drift), the live heap (counted by this program's allocator) and the resident
+//! memory, and the step time at the start and the end.
 //!
-//!     cargo run --release --example soak [-- STEPS]     (default 100000, about 10 minutes)
+//!     cargo run --release --example soak [-- STEPS]     (default 100000, about 6 minutes)
 
 use accpot::{Config, Simulation};
+use std::alloc::{GlobalAlloc, Layout, System};
+use std::sync::atomic::{AtomicIsize, AtomicUsize, Ordering};
 use std::time::Instant;
 
-fn rss() -> u64 {
+/// The system allocator, counting the bytes live and the calls.
+struct Counting;
+
+static LIVE: AtomicIsize = AtomicIsize::new(0);
+static CALLS: AtomicUsize = AtomicUsize::new(0);
+
+unsafe impl GlobalAlloc for Counting {
+    unsafe fn alloc(&self, l: Layout) -> *mut u8 {
+        LIVE.fetch_add(l.size() as isize, Ordering::Relaxed);
+        CALLS.fetch_add(1, Ordering::Relaxed);
+        unsafe { System.alloc(l) }
+    }
+    unsafe fn dealloc(&self, p: *mut u8, l: Layout) {
+        LIVE.fetch_sub(l.size() as isize, Ordering::Relaxed);
+        unsafe { System.dealloc(p, l) }
+    }
+}
+
+#[global_allocator]
+static ALLOCATOR: Counting = Counting;
+
+fn rss_kb() -> u64 {
     std::fs::read_to_string("/proc/self/status")
         .ok()
         .and_then(|s| {
@@ -19,45 +43,38 @@ fn rss() -> u64 {
         .unwrap_or(0)
 }
 
+/// First-harmonic amplitude of one period of equally spaced samples.
+fn amplitude(f: &[f64]) -> f64 {
+    let n = f.len() as f64;
+    let (mut a, mut b) = (0.0, 0.0);
+    for (j, v) in f.iter().enumerate() {
+        let w = 2.0 * std::f64::consts::PI * (j + 1) as f64 / n;
+        a += v * w.cos();
+        b += v * w.sin();
+    }
+    2.0 / n * a.hypot(b)
+}
+
 fn main() {
     let steps: usize = std::env::args()
         .nth(1)
         .and_then(|a| a.parse().ok())
         .unwrap_or(100_000);
-    let mut c = Config::default();
-    let per_period = 80;
+    let mut sim = Simulation::new(Config::default()).unwrap();
     let period = 2.0 * std::f64::consts::PI / 1.6;
-    c.solver.step = period / per_period as f64;
-    let mut sim = Simulation::new(c).unwrap();
-    let amp = |f: &[f64]| {
-        let (lo, hi) = f
-            .iter()
-            .fold((f64::INFINITY, f64::NEG_INFINITY), |(l, h), v| {
-                (l.min(*v), h.max(*v))
-            });
-        0.5 * (hi - lo)
-    };
-    let mut period_forces = Vec::new();
-    let mut amp5 = 0.0;
-    let mut history = Vec::new();
-    let mut last_amp = 0.0;
-    let rss0 = rss();
+    let per_period = (period / sim.step()).round() as usize;
+    let dt = period / per_period as f64;
+    let mut f = Vec::new();
+    let mut amps = Vec::new();
+    let mut heap = Vec::new();
     let mut t_first = 0.0;
     let mut t_block = Instant::now();
     for k in 1..=steps {
-        sim.step_to(k as f64 * period / per_period as f64).unwrap();
-        period_forces.push(sim.outputs().force_total[1]);
+        sim.step_to(k as f64 * dt).unwrap();
+        f.push(sim.outputs().force_total[1]);
         if k % per_period == 0 {
-            let a = amp(&period_forces);
-            let p = k / per_period;
-            if p == 5 {
-                amp5 = a;
-            }
-            if [5, 10, 20, 50, 100, 200, 500, 1000, 2000, 5000].contains(&p) {
-                history.push((p, a));
-            }
-            last_amp = a;
-            period_forces.clear();
+            amps.push(amplitude(&f));
+            f.clear();
         }
         if k == 1000 {
             t_first = t_block.elapsed().as_secs_f64() / 1000.0;
@@ -65,24 +82,47 @@ fn main() {
         if k == steps - 1000 {
             t_block = Instant::now();
         }
+        if k % (steps / 10).max(1) == 0 || k == 1000 {
+            heap.push((k, LIVE.load(Ordering::Relaxed), rss_kb()));
+        }
     }
     let t_last = t_block.elapsed().as_secs_f64() / 1000.0;
+    let last = *amps.last().expect("at least one period");
+    let n = amps.len();
     println!(
-        "{steps} steps ({:.0} periods): heave force amplitude period 5 {amp5:.6e}, last period {last_amp:.6e}, relative change {:.2e}",
-        steps as f64 / per_period as f64,
-        last_amp / amp5 - 1.0
+        "{steps} steps of T/{per_period} ({n} periods): heave force amplitude period 5 {:.9e}, last period {last:.9e}, relative change {:+.2e}",
+        amps[4],
+        amps[4] / last - 1.0
     );
-    let n = steps / per_period;
-    for (p, a) in &history {
-        println!(
-            "  period {p:5}: amplitude {a:.9e}, relative to the last period {:+.2e}",
-            a / last_amp - 1.0
-        );
+    for p in [5, 10, 20, 30, 50, 100, 200, 500, 1000, 2000, 5000] {
+        if p <= n {
+            println!(
+                "  period {p:5}: amplitude {:.9e}, relative to the last period {:+.2e}",
+                amps[p - 1],
+                amps[p - 1] / last - 1.0
+            );
+        }
     }
-    println!("  period {n:5}: amplitude {last_amp:.9e}");
+    for from in [50, 100, 200] {
+        if from < n {
+            let worst = amps[from - 1..]
+                .iter()
+                .map(|a| (a / last - 1.0).abs())
+                .fold(0.0, f64::max);
+            println!("  largest |relative change| from period {from} to the last: {worst:.2e}");
+        }
+    }
+    println!("live heap and resident memory (after step: live bytes, resident kB):");
+    for (k, live, rss) in &heap {
+        println!("  {k:7}: {live:10} B, {rss:7} kB");
+    }
     println!(
-        "resident memory {rss0} kB after start, {} kB at the end",
-        rss()
+        "frozen free-surface Jacobians factorised: {}",
+        sim.free_surface_jacobians()
+    );
+    println!(
+        "allocations per step {:.0}",
+        CALLS.load(Ordering::Relaxed) as f64 / steps as f64
     );
     println!(
         "step time {:.3} ms over the first 1000 steps, {:.3} ms over the last 1000",
