@@ -808,7 +808,7 @@ fn build() -> Table {
         Real,
         Some(S),
         (0.0, 1e3),
-        "Largest internal time step",
+        "Largest internal time step; 0 = automatic (20 steps per period of the shortest wave the free surface is sized for), else at least 5 steps per that period",
         Param::Step,
     );
     for d in Dof::ALL {
