@@ -10,8 +10,8 @@
 //! `step / (step - a)`, `a` the time spent on what only the acceleration potential needs: the
 //! psi_i and phi_t^M solves with their free-surface derivatives and M*, and the phi_t body
 //! condition. The real-time factor is given at the default step (`solver.step` = 0: T/20, beyond
-//! the explicit free-surface limit, iterated with the frozen Jacobian of [`crate::implicit`]),
-//! and with the same cost per step at T/50.
+//! the explicit free-surface limit; the free-surface step takes Newton corrections with the
+//! frozen Jacobian of [`crate::implicit`]), and with the same cost per step at T/50.
 //!
 //! The equal-accuracy cost ([`equal_accuracy`]): the heave added mass and damping of the
 //! semicircle R = 10 m half submerged in forced heave (0.1 m at 1.6 rad/s), at the paper's

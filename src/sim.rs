@@ -330,10 +330,6 @@ fn spectrum(d: &Mat<Real>) -> Vec<(Real, Real)> {
         .collect()
 }
 
-/// Steps longer than this fraction of the explicit limit `STABILITY_LIMIT / omega_max` iterate the
-/// free-surface step with the frozen Jacobian ([`crate::implicit`]); shorter ones by fixed point.
-const NEWTON_FROM: Real = 0.5;
-
 /// Newton corrections go on until one is this fraction of the first (at least two, at most
 /// NEWTON_MAX_ITERATIONS; not reaching it stops the step with an error).
 const NEWTON_GAIN: Real = 0.01;
@@ -487,13 +483,11 @@ impl Simulation {
         if small {
             let d = s.dirichlet_to_neumann()?;
             s.check_free_surface_spectrum(&d)?;
-            if h > NEWTON_FROM * s.stable_step {
-                s.newton = Some(Newton::new(FrozenOperator::new(
-                    d,
-                    &s.fs.nu,
-                    s.config.fluid.gravity,
-                )));
-            }
+            s.newton = Some(Newton::new(FrozenOperator::new(
+                d,
+                &s.fs.nu,
+                s.config.fluid.gravity,
+            )));
         }
         Ok(s)
     }
@@ -844,8 +838,8 @@ impl Simulation {
     }
 
     /// The largest internal step for which the fixed-point iteration of the free-surface step
-    /// is stable on this grid \[s] (infinite without a free surface); longer steps are iterated
-    /// with the frozen Jacobian ([`crate::implicit`]) on grids of up to 1000 nodes.
+    /// is stable on this grid \[s] (infinite without a free surface): the limit of grids above
+    /// 1000 nodes; smaller grids take Newton corrections ([`crate::implicit`]), stable at any step.
     pub fn stable_step(&self) -> Real {
         self.stable_step
     }
@@ -861,9 +855,11 @@ impl Simulation {
         self.newton.as_ref().map_or(0, Newton::built)
     }
 
-    /// True when steps of length `h` are iterated with the frozen Jacobian.
-    pub fn newton_step(&self, h: Real) -> bool {
-        self.newton.is_some() && h > NEWTON_FROM * self.stable_step
+    /// True when the free-surface step takes Newton corrections with the frozen Jacobian (free
+    /// surfaces of up to 1000 nodes); false for fixed-point corrections, limited to
+    /// [`Self::stable_step`].
+    pub fn newton_steps(&self) -> bool {
+        self.newton.is_some()
     }
 
     /// Angular frequency of the fastest free-surface mode, `sqrt(g lambda_max)` with
@@ -1406,12 +1402,12 @@ impl Simulation {
         let nf = y0[0].len();
         let mut y = y0.clone();
         let tf = Instant::now();
-        // Beyond the explicit limit: Newton with the frozen Jacobian, from the Hermite step of the
-        // frozen operator with the forcing's rate of the last step,
-        // J0 dy = h y0' + (h^2/2 - h^3/12 L0) f',  f' = y0'' - L0 y0'.
+        // Newton with the frozen Jacobian, from the Hermite step of the frozen operator with the
+        // forcing's rate of the last step, J0 dy = h y0' + (h^2/2 - h^3/12 L0) f',
+        // f' = y0'' - L0 y0'; without it (large grids) the Taylor predictor.
         let jacobian = match self.newton.as_mut() {
-            Some(nw) if h > NEWTON_FROM * self.stable_step => Some(nw.jacobian(h)?),
-            _ => None,
+            Some(nw) => Some(nw.jacobian(h)?),
+            None => None,
         };
         if let (Some(j), Some(nw)) = (&jacobian, &self.newton) {
             let op = nw.operator();
@@ -1496,9 +1492,8 @@ impl Simulation {
             && b > &(NEWTON_GAIN * first)
         {
             return Err(Error::numerical(format!(
-                "at t = {t1:.6} s the free-surface iteration does not converge at the step {h:.6} s (corrections {first:.3e} ... {a:.3e}, {b:.3e} in {} iterations): the free-surface operator is too far from the one frozen at the initial pose (a large motion, or Kang's body-frame conditions in rotation) for steps beyond {:.4} s on this grid; reduce solver.step",
+                "at t = {t1:.6} s the free-surface iteration does not converge at the step {h:.6} s (corrections {first:.3e} ... {a:.3e}, {b:.3e} in {} iterations): the free-surface operator is too far from the one frozen at the initial pose (a large motion, or Kang's body-frame conditions in rotation) for this step; reduce solver.step",
                 corrections.len(),
-                NEWTON_FROM * self.stable_step
             )));
         }
         // Final evaluation with the corrected state: rates for the next step and outputs.

@@ -18,14 +18,14 @@ fn the_default_step_is_twenty_per_period_and_beyond_the_explicit_limit() {
     let h = s.step();
     assert!((h - period() / 20.0).abs() < 1e-12, "{h}");
     assert!(h > s.stable_step(), "{h} {}", s.stable_step());
-    assert!(s.newton_step(h));
+    assert!(s.newton_steps());
     // Steps computed as differences of growing times differ in their last bits; they share one
     // Jacobian (a coarse grid, 2000 steps to t = 393 s).
     let mut c = Config::default();
     c.mesh.body_panels = 40;
     c.mesh.fs_nodes_per_wavelength = 10.0;
     let mut coarse = Simulation::new(c).unwrap();
-    assert!(coarse.newton_step(coarse.step()));
+    assert!(coarse.newton_steps());
     let hc = coarse.step();
     let distinct: std::collections::BTreeSet<u64> = (1..=2000)
         .map(|k| (k as f64 * hc - (k - 1) as f64 * hc).to_bits())
@@ -40,11 +40,6 @@ fn the_default_step_is_twenty_per_period_and_beyond_the_explicit_limit() {
     );
     assert!(distinct.len() > 1);
     assert_eq!(coarse.free_surface_jacobians(), 1);
-    // Half the explicit limit and less: the fixed-point iteration.
-    let mut c = Config::default();
-    c.solver.step = 0.4 * s.stable_step();
-    let f = Simulation::new(c).unwrap();
-    assert!(!f.newton_step(f.step()));
 }
 
 #[test]
