@@ -12,7 +12,7 @@
 //! equal-accuracy cost of backward differencing for the semicircle in heave (issue 6, point 3).
 //! `--from-csv yes` redraws the figures from the CSV files of an earlier run.
 //! The free surface has no refinement next to the body (`mesh.fs_refinement = 1`); the sweep
-//! starts at the smallest stable NT.
+//! takes the NTs the solver accepts (at least 5 steps per period).
 
 #[path = "../tests/support/cases.rs"]
 mod cases;
@@ -27,7 +27,7 @@ use std::time::Instant;
 /// One curve: label, NT values, coefficient values.
 type Curve = (String, Vec<f64>, Vec<f64>);
 
-const NT_DEFAULT: [usize; 11] = [10, 12, 15, 20, 25, 30, 50, 75, 100, 200, 300];
+const NT_DEFAULT: [usize; 14] = [5, 6, 8, 10, 12, 15, 20, 25, 30, 50, 75, 100, 200, 300];
 
 struct Point {
     nt: usize,
@@ -113,21 +113,20 @@ fn main() {
         } else {
             submerged_mesh
         };
-        // The smallest stable NT of this grid.
-        let stable = {
-            let cfg = case.config(Formulation::Bandyk, mesh);
-            let sim = accpot::Simulation::new(cfg).expect("the case builds");
-            let h = sim.stable_step();
-            let t = 2.0 * std::f64::consts::PI / cases::SIGMA;
-            if h.is_finite() {
-                (t / h).ceil() as usize
-            } else {
-                1
-            }
-        };
-        let list: Vec<usize> = nts.iter().copied().filter(|&n| n >= stable).collect();
+        // The NTs the solver accepts on this grid (at least 5 steps per period; on grids above
+        // 1000 free-surface nodes, within the explicit stability limit).
+        let t = 2.0 * std::f64::consts::PI / cases::SIGMA;
+        let list: Vec<usize> = nts
+            .iter()
+            .copied()
+            .filter(|&n| {
+                let mut cfg = case.config(Formulation::Bandyk, mesh);
+                cfg.solver.step = t / n as f64;
+                accpot::Simulation::new(cfg).is_ok()
+            })
+            .collect();
         println!(
-            "\nFig. {} {}: {} body panels, smallest stable NT = {stable}, NT = {list:?}",
+            "\nFig. {} {}: {} body panels, NT = {list:?}",
             case.figure, case.title, mesh.body_panels
         );
         let csv_path = out.join(format!("{}.csv", case.name));
