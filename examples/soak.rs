@@ -69,8 +69,22 @@ fn main() {
     let mut heap = Vec::new();
     let mut t_first = 0.0;
     let mut t_block = Instant::now();
+    // The step time per tenth of the run: the fastest mean over groups of 100 steps (other jobs
+    // on a shared machine only add time).
+    let tenth = (steps / 10).max(1);
+    let mut fastest = Vec::new();
+    let mut best = f64::INFINITY;
+    let mut t_group = Instant::now();
     for k in 1..=steps {
         sim.step_to(k as f64 * dt).unwrap();
+        if k % 100 == 0 {
+            best = best.min(t_group.elapsed().as_secs_f64() / 100.0);
+            t_group = Instant::now();
+        }
+        if k % tenth == 0 {
+            fastest.push((k, best));
+            best = f64::INFINITY;
+        }
         f.push(sim.outputs().force_total[1]);
         if k % per_period == 0 {
             amps.push(amplitude(&f));
@@ -129,4 +143,8 @@ fn main() {
         t_first * 1e3,
         t_last * 1e3
     );
+    println!("fastest mean step time of 100 steps, per tenth of the run (up to step: ms):");
+    for (k, t) in &fastest {
+        println!("  {k:7}: {:.3}", t * 1e3);
+    }
 }
