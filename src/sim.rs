@@ -293,7 +293,9 @@ const STABILITY_LIMIT: Real = 1.9;
 /// grown to half the largest elevation on its side of the body, if there is one: the signature of
 /// a free-surface instability, a few steps before the values become huge. A resolved wave (8 or
 /// more nodes a wavelength) has second differences below 0.62 of its amplitude, a sawtooth 4 times
-/// its amplitude; the test is on `|second difference| / 4 > 0.5 max |zeta|`.
+/// its amplitude; the test is on `|second difference| / 4 > 0.5 max |zeta|`, on the undamped
+/// nodes only: in the beach the spacing grows, and short waves (of a released body, say) that
+/// run into it become grid-scale there while they are damped, which is what the beach is for.
 fn grid_scale_oscillation(fs: &FreeSurfaceGrid, zeta: &[Real]) -> Option<Real> {
     for (lo, hi) in [(0, fs.split), (fs.split, fs.len())] {
         if hi < lo + 3 {
@@ -305,7 +307,8 @@ fn grid_scale_oscillation(fs: &FreeSurfaceGrid, zeta: &[Real]) -> Option<Real> {
             continue;
         }
         for k in 1..side.len() - 1 {
-            if (side[k - 1] - 2.0 * side[k] + side[k + 1]).abs() > 2.0 * top {
+            let undamped = fs.nu[lo + k - 1..=lo + k + 1].iter().all(|&n| n == 0.0);
+            if undamped && (side[k - 1] - 2.0 * side[k] + side[k + 1]).abs() > 2.0 * top {
                 return Some(fs.y[lo + k]);
             }
         }

@@ -121,3 +121,36 @@ fn unbounded_fluid_takes_twenty_steps_per_forcing_period() {
     let s = Simulation::new(c).unwrap();
     assert!((s.step() - period() / 20.0).abs() < 1e-12, "{}", s.step());
 }
+
+#[test]
+fn a_released_box_decays_for_300_seconds_at_the_default_step() {
+    // Free heave of the box B = 20 m, T = 10 m from 0.2 m at the automatic step (20 per natural
+    // period). The short waves of the release run into the beach, where they become grid-scale
+    // while they are damped; that must not be taken for an instability (it was, at t = 190 s).
+    let mut c = Config::default();
+    c.section.shape = accpot::SectionShape::Box;
+    c.motion[1].mode = accpot::MotionMode::Free;
+    c.motion[1].initial_position = 0.2;
+    let mut s = Simulation::new(c).unwrap();
+    let h = s.step();
+    let mut peak = [0.0f64; 3];
+    let n = (300.0 / h).ceil() as usize;
+    for k in 1..=n {
+        let t = k as f64 * h;
+        s.step_to(t).unwrap();
+        let x = s.outputs().position[1].abs();
+        let w = if t < 60.0 {
+            0
+        } else if t < 240.0 {
+            1
+        } else {
+            2
+        };
+        peak[w] = peak[w].max(x);
+    }
+    println!(
+        "step {h:.3} s: largest heave before 60 s {:.4} m, 60-240 s {:.2e} m, after 240 s {:.2e} m",
+        peak[0], peak[1], peak[2]
+    );
+    assert!(peak[2] < peak[1] && peak[1] < 0.05 * peak[0], "{peak:?}");
+}
