@@ -422,14 +422,27 @@ pub struct PanelQuadrature {
 }
 
 impl PanelQuadrature {
-    /// The cached rules of `panel` (empty for straight panels, which use closed forms).
+    /// The cached rules of `panel`. Straight panels use their closed forms within 1.6 panel
+    /// lengths and the same Gauss rules as arcs beyond (where they agree with the closed forms to
+    /// about 1e-10 relative, `straight_far_field_rules_match_the_closed_forms`).
     pub fn new(panel: &Panel) -> Self {
         match panel.shape {
-            PanelShape::Straight => Self {
-                mid: panel.mid,
-                len: panel.length,
-                rules: Default::default(),
-            },
+            PanelShape::Straight => {
+                let (a, b) = (panel.a, panel.b);
+                let len = panel.length;
+                let points = |n: usize| {
+                    let g = rule(n);
+                    g.x.iter()
+                        .zip(&g.w)
+                        .map(|(&gx, &gw)| (a + (b - a) * gx, gw * len))
+                        .collect()
+                };
+                Self {
+                    mid: panel.mid,
+                    len,
+                    rules: [points(3), points(4), points(8)],
+                }
+            }
             PanelShape::Arc {
                 centre,
                 radius,
@@ -492,8 +505,32 @@ impl PanelQuadrature {
                     (acc.0, acc.1)
                 }
             }
-            PanelShape::Straight => single_layer(x, panel),
+            PanelShape::Straight => {
+                let dist = (x - self.mid).norm();
+                if dist > 1.6 * self.len {
+                    let mut acc = Sum2::<Real, Vec2>::default();
+                    for &(q, w) in &self.rules[far_rule(dist, self.len)] {
+                        acc += single_layer_kernel(x, q, w);
+                    }
+                    (acc.0, acc.1)
+                } else {
+                    single_layer(x, panel)
+                }
+            }
         }
+    }
+}
+
+/// The rule (3, 4 or 8 points) for a target at `dist` from the middle of a panel of length `len`,
+/// beyond 1.6 lengths.
+#[inline]
+fn far_rule(dist: Real, len: Real) -> usize {
+    if dist > 25.0 * len {
+        0
+    } else if dist > 6.0 * len {
+        1
+    } else {
+        2
     }
 }
 
@@ -525,15 +562,6 @@ impl PanelQuadrature {
         w: &mut Scratch,
     ) {
         let n = tx.len();
-        if !matches!(panel.shape, PanelShape::Arc { .. }) {
-            for i in (0..n).filter(|&i| Some(i) != skip) {
-                let (v, g) = self.single_layer(Vec2::new(tx[i], tz[i]), panel);
-                s[i] = v;
-                gx[i] = g.x;
-                gz[i] = g.y;
-            }
-            return;
-        }
         let len = self.len;
         for v in &mut w.idx {
             v.clear();
@@ -592,6 +620,44 @@ fn single_layer_kernel(x: Vec2, q: Vec2, w: Real) -> Sum2<Real, Vec2> {
 
 #[cfg(test)]
 mod tests {
+
+    /// Beyond 1.6 panel lengths straight panels use the Gauss rules: against the closed forms,
+    /// over targets all round the panel at 1.6 to 200 lengths, the error of S is below 1e-10
+    /// of `len / 2 pi` and that of grad S below 1e-10 of `len / (2 pi dist)`.
+    #[test]
+    fn straight_far_field_rules_match_the_closed_forms() {
+        let a = Vec2::new(0.3, -2.0);
+        let b = Vec2::new(1.1, -2.6);
+        let len = (b - a).norm();
+        let t = (b - a) / len;
+        let panel = Panel {
+            shape: PanelShape::Straight,
+            a,
+            b,
+            mid: 0.5 * (a + b),
+            t,
+            n: Vec2::new(-t.y, t.x),
+            kappa: 0.0,
+            length: len,
+            s: 0.0,
+            piece: 0,
+        };
+        let q = PanelQuadrature::new(&panel);
+        let (mut es, mut eg): (Real, Real) = (0.0, 0.0);
+        for i in 0..400 {
+            let dist = len * 1.6001 * (200.0 / 1.6001 as Real).powf(i as Real / 399.0);
+            for k in 0..24 {
+                let ang = 2.0 * std::f64::consts::PI * (k as Real + 0.37) / 24.0;
+                let x = panel.mid + Vec2::new(ang.cos(), ang.sin()) * dist;
+                let (s0, g0) = single_layer(x, &panel);
+                let (s1, g1) = q.single_layer(x, &panel);
+                es = es.max((s1 - s0).abs() / (len * INV_2PI));
+                eg = eg.max((g1 - g0).norm() / (len * INV_2PI / dist));
+            }
+        }
+        println!("far-field rules of a straight panel: S {es:.1e}, grad S {eg:.1e}");
+        assert!(es < 1e-10 && eg < 1e-10, "{es} {eg}");
+    }
     use super::*;
     use crate::geometry::{Pose, Section, WettedSurface};
 
