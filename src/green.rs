@@ -253,13 +253,7 @@ where
     if dist > 1.6 * len || depth >= 40 {
         // The kernels are analytic off the arc; an n-point rule errs like rho^(-2n) with rho
         // about 4 dist / len, so fewer points serve far targets at the same 1e-11 accuracy.
-        let g = if dist > 25.0 * len {
-            rule(3)
-        } else if dist > 6.0 * len {
-            rule(4)
-        } else {
-            rule(8)
-        };
+        let g = rule([3, 4, 8][far_rule(dist, len)]);
         for (&gx, &gw) in g.x.iter().zip(&g.w) {
             let phi = p0 + (p1 - p0) * gx;
             let e = Vec2::new(phi.cos(), phi.sin());
@@ -484,15 +478,8 @@ impl PanelQuadrature {
                 let len = self.len;
                 let dist = (x - self.mid).norm();
                 if dist > 1.6 * len {
-                    let pts = if dist > 25.0 * len {
-                        &self.rules[0]
-                    } else if dist > 6.0 * len {
-                        &self.rules[1]
-                    } else {
-                        &self.rules[2]
-                    };
                     let mut acc = Sum2::<Real, Vec2>::default();
-                    for &(q, w) in pts {
+                    for &(q, w) in &self.rules[far_rule(dist, len)] {
                         acc += single_layer_kernel(x, q, w);
                     }
                     (acc.0, acc.1)
@@ -521,8 +508,8 @@ impl PanelQuadrature {
     }
 }
 
-/// The rule (3, 4 or 8 points) for a target at `dist` from the middle of a panel of length `len`,
-/// beyond 1.6 lengths.
+/// The rule (index 0, 1, 2 for 3, 4 or 8 points) for a target at `dist` from the middle of a
+/// panel or arc piece of length `len`, beyond 1.6 lengths (8 points within them).
 #[inline]
 fn far_rule(dist: Real, len: Real) -> usize {
     if dist > 25.0 * len {
@@ -570,14 +557,7 @@ impl PanelQuadrature {
             let x = Vec2::new(tx[i], tz[i]);
             let dist = (x - self.mid).norm();
             if dist > 1.6 * len {
-                let r = if dist > 25.0 * len {
-                    0
-                } else if dist > 6.0 * len {
-                    1
-                } else {
-                    2
-                };
-                w.idx[r].push(i);
+                w.idx[far_rule(dist, len)].push(i);
             } else {
                 let (v, g) = self.single_layer(x, panel);
                 s[i] = v;
