@@ -1408,10 +1408,7 @@ impl Simulation {
         // Newton with the frozen Jacobian, from the Hermite step of the frozen operator with the
         // forcing's rate of the last step, J0 dy = h y0' + (h^2/2 - h^3/12 L0) f',
         // f' = y0'' - L0 y0'; without it (large grids) the Taylor predictor.
-        let jacobian = match self.newton.as_mut() {
-            Some(nw) => Some(nw.jacobian(h)?),
-            None => None,
-        };
+        let jacobian = self.newton.as_mut().map(|nw| nw.jacobian(h)).transpose()?;
         if let (Some(j), Some(nw)) = (&jacobian, &self.newton) {
             let op = nw.operator();
             let ly1 = op.apply(&y0d1);
