@@ -17,10 +17,10 @@ fi
     "fmpy==0.3.32" "fmu-manipulation-toolbox==2.0" "libcosimpy==0.0.6" "ecospy==0.7.2" \
     "tbb==2023.2.0" "pytest==9.2.0" "numpy==2.4.6" "matplotlib==3.11.2"
 
+export PATH="$HOME/.cargo/bin:$PATH"
 if ! command -v cbindgen >/dev/null 2>&1; then
     cargo install cbindgen --locked --version 0.29.4
 fi
-export PATH="$HOME/.cargo/bin:$PATH"
 
 fmu/build.sh
 # Default features: the native C API for examples/c, and the library reference run.
