@@ -333,6 +333,16 @@ fn spectrum(d: &Mat<Real>) -> Vec<(Real, Real)> {
         .collect()
 }
 
+/// Distance of the first free-surface node from the waterline at rest, over the spacing next to
+/// the body (the default of `mesh.fs_clearance`). At half a spacing (the node in the middle of a
+/// cell that ends at the body) every radiation coefficient carries a first-order error from the
+/// free-surface strip next to the body: the semicircle's sway added mass +0.55, +0.33, +0.21% and
+/// heave damping +0.77, +0.42, +0.26% with (body panels, `mesh.fs_refinement`) = (150, 10),
+/// (300, 20), (600, 40), and the radiated wave of the box in heave 2.8% too high at the
+/// default mesh. At a quarter the same coefficients are within 0.02% and 0.13% at each of the
+/// three meshes (docs/method.md, Free-surface grid next to the body).
+const FIRST_NODE_CLEARANCE: Real = 0.25;
+
 /// Newton corrections go on until one is this fraction of the first (at least two, at most
 /// NEWTON_MAX_ITERATIONS; not reaching it stops the step with an error).
 const NEWTON_GAIN: Real = 0.01;
@@ -599,11 +609,11 @@ impl Simulation {
         let l_long = deep_water_wavelength(g, long);
         let dx = l_short / m.fs_nodes_per_wavelength;
         let near = dx / m.fs_refinement;
-        // The near nodes follow the waterline, so the first node sits half a near spacing out.
+        // The near nodes follow the waterline, so the first node can sit close to it.
         let first = if m.fs_clearance > 0.0 {
             m.fs_clearance
         } else {
-            0.5 * near
+            FIRST_NODE_CLEARANCE * near
         };
         let spec = GridSpec {
             dx,

@@ -34,7 +34,7 @@ fn run(shape: SectionShape, dof: Dof) -> Coefficients {
 
 /// Check the forced column against the reference: 2% on added mass, 3% on damping, for every
 /// entry the reference gives as non-zero; entries zero by symmetry must vanish.
-fn check(name: &str, c: &Coefficients, j: usize, small_damping: &[usize]) {
+fn check(name: &str, c: &Coefficients, j: usize) {
     let rho = 1025.0;
     let diag = reference(name, j, j).unwrap();
     for i in 0..3 {
@@ -58,32 +58,21 @@ fn check(name: &str, c: &Coefficients, j: usize, small_damping: &[usize]) {
             (a / a_ref - 1.0).abs() < 0.02,
             "{name} a{i}{j} = {a} vs {a_ref}"
         );
-        if small_damping.contains(&i) {
-            // The box's heave damping (b'33 = 0.0027: its out-of-phase force is 1/650 of the
-            // in-phase one) comes out 5.7% high at the default mesh, and converges slowly with
-            // the near-body free-surface and body resolution (docs/method.md): it is held to 7%
-            // here, short of the 3% target.
-            assert!(
-                (b / b_ref - 1.0).abs() < 0.07,
-                "{name} b{i}{j} = {b} vs {b_ref}"
-            );
-        } else {
-            assert!(
-                (b / b_ref - 1.0).abs() < 0.03,
-                "{name} b{i}{j} = {b} vs {b_ref}"
-            );
-        }
+        assert!(
+            (b / b_ref - 1.0).abs() < 0.03,
+            "{name} b{i}{j} = {b} vs {b_ref}"
+        );
     }
 }
 
 #[test]
 fn semicircle_sway() {
-    check("semicircle", &run(SectionShape::Circle, Dof::Sway), 0, &[]);
+    check("semicircle", &run(SectionShape::Circle, Dof::Sway), 0);
 }
 
 #[test]
 fn semicircle_heave() {
-    check("semicircle", &run(SectionShape::Circle, Dof::Heave), 1, &[]);
+    check("semicircle", &run(SectionShape::Circle, Dof::Heave), 1);
 }
 
 #[test]
@@ -100,8 +89,8 @@ fn semicircle_roll_is_zero() {
 fn box_sway_and_roll_are_symmetric() {
     let sway = run(SectionShape::Box, Dof::Sway);
     let roll = run(SectionShape::Box, Dof::Roll);
-    check("box", &sway, 0, &[]);
-    check("box", &roll, 2, &[]);
+    check("box", &sway, 0);
+    check("box", &roll, 2);
     // a24 = a42 and b24 = b42.
     let (a24, a42) = (roll.added_mass[0], sway.added_mass[2]);
     let (b24, b42) = (roll.damping[0], sway.damping[2]);
@@ -112,7 +101,7 @@ fn box_sway_and_roll_are_symmetric() {
 
 #[test]
 fn box_heave() {
-    check("box", &run(SectionShape::Box, Dof::Heave), 1, &[1]);
+    check("box", &run(SectionShape::Box, Dof::Heave), 1);
 }
 
 #[test]

@@ -9,8 +9,8 @@
 //! flow (which decays only algebraically in deep water) far from the body for a few nodes; cut
 //! off at the beach instead, the truncation shifts the small radiation damping of a deep box in
 //! heave by about 2% of its value. Next to the body the spacing is refined to `near` and grows by
-//! 1.2 per node up to `dx`; the first node sits `first` from the waterline at rest (clear of the
-//! body's horizontal excursion). Each source sits
+//! 1.2 per node up to `dx`; the first node sits `first` from the waterline at rest (at least
+//! [`MIN_CLEARANCE`] times `near`). Each source sits
 //! `desingularisation * (local spacing)` above its node (Cao, Schultz & Beck 1991).
 
 use crate::math::Real;
@@ -42,6 +42,9 @@ pub struct GridSpec {
 
 /// Growth ratio of the spacing from the body's fine spacing to the uniform one.
 pub const NEAR_GROWTH: Real = 1.2;
+
+/// Smallest distance of the first node from the waterline, over the spacing next to the body.
+pub const MIN_CLEARANCE: Real = 0.1;
 
 /// Growth ratio of the spacing in the far field beyond the beach.
 pub const FAR_GROWTH: Real = 1.2;
@@ -78,7 +81,7 @@ impl FreeSurfaceGrid {
         let mut d = Vec::new();
         let mut h = Vec::new();
         let mut hh = spec.near.min(spec.dx);
-        let mut x = spec.first.max(0.5 * hh);
+        let mut x = spec.first.max(MIN_CLEARANCE * hh);
         while hh < spec.dx * 0.999 {
             d.push(x);
             h.push(hh);
