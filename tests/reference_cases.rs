@@ -70,6 +70,49 @@ fn semicircle_sway() {
     check("semicircle", &run(SectionShape::Circle, Dof::Sway), 0);
 }
 
+/// The first free-surface node a quarter of the near spacing from the waterline (the default)
+/// against half of it: half a spacing leaves a first-order error in the sway added mass and the
+/// heave damping (+0.55% and +0.77% at the default mesh, docs/method.md).
+#[test]
+fn first_node_clearance() {
+    let (a_ref, _) = reference("semicircle", 0, 0).unwrap();
+    let (_, b_ref) = reference("semicircle", 1, 1).unwrap();
+    let near = |c: &Config| {
+        let lambda = 2.0 * PI * c.fluid.gravity / (SIGMA * SIGMA);
+        lambda / c.mesh.fs_nodes_per_wavelength / c.mesh.fs_refinement
+    };
+    let mut errors = Vec::new();
+    for half in [false, true] {
+        let mut sway = config(SectionShape::Circle, Dof::Sway);
+        let mut heave = config(SectionShape::Circle, Dof::Heave);
+        if half {
+            sway.mesh.fs_clearance = 0.5 * near(&sway);
+            heave.mesh.fs_clearance = 0.5 * near(&heave);
+        }
+        let a = forced_coefficients(&sway, Dof::Sway, 7, 50)
+            .unwrap()
+            .added_mass[0]
+            / 1025.0;
+        let b = forced_coefficients(&heave, Dof::Heave, 7, 50)
+            .unwrap()
+            .damping[1]
+            / 1025.0;
+        let e = (a / a_ref - 1.0, b / b_ref - 1.0);
+        println!(
+            "first node at h/{}: a22 {:+.3e}, b33 {:+.3e}",
+            if half { 2 } else { 4 },
+            e.0,
+            e.1
+        );
+        errors.push(e);
+    }
+    assert!(
+        errors[0].0.abs() < 1e-3 && errors[0].1.abs() < 3e-3,
+        "{errors:?}"
+    );
+    assert!(errors[1].0 > 3e-3 && errors[1].1 > 5e-3, "{errors:?}");
+}
+
 #[test]
 fn semicircle_heave() {
     check("semicircle", &run(SectionShape::Circle, Dof::Heave), 1);
