@@ -358,7 +358,7 @@ pub struct FmuTiming {
 }
 
 /// Alternating runs of the FMU and the library; the fastest of each is reported.
-pub const FMU_REPEATS: usize = 3;
+pub const FMU_REPEATS: usize = 5;
 /// Periods simulated by each run.
 pub const FMU_PERIODS: usize = 6;
 
