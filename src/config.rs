@@ -254,9 +254,9 @@ pub struct MeshParams {
     /// range \[1, 100].
     pub fs_refinement: f64,
     /// `mesh.fs_clearance` \[m]: distance from the waterline at rest to the first free-surface
-    /// node (the near nodes then follow the moving waterline; it is at least a tenth of the
-    /// spacing next to the body); 0 (the default) is a quarter of the spacing next to the body;
-    /// range 0 or (0, 1e3].
+    /// node (the near nodes then follow the moving waterline); 0 (the default) is a quarter of
+    /// the spacing next to the body; range 0 or \[a tenth of the spacing next to the body, 1e3]
+    /// (the lower bound is checked when the grid is laid out).
     pub fs_clearance: f64,
     /// `mesh.wave_frequency` \[rad/s]: frequency whose deep-water wavelength sizes the free
     /// surface; 0 (the default) takes the harmonic forcing frequencies (the highest for the node

@@ -31,7 +31,7 @@ use crate::config::{Config, Dof, Formulation, MotionMode, PROBES, Waterline};
 use crate::error::{Error, ErrorKind, Result};
 use crate::forces::{ForceWeights, impulse_memory_force, impulsive_added_mass};
 use crate::formulations;
-use crate::geometry::freesurface::GridSpec;
+use crate::geometry::freesurface::{GridSpec, MIN_CLEARANCE};
 use crate::geometry::panels::PanelPlan;
 use crate::geometry::{FreeSurfaceGrid, Pose, Section, WettedSurface};
 use crate::implicit::{FrozenOperator, Newton};
@@ -615,6 +615,16 @@ impl Simulation {
         } else {
             FIRST_NODE_CLEARANCE * near
         };
+        let least = MIN_CLEARANCE * near.min(dx);
+        if first < least {
+            return Err(Error::parameter(
+                "mesh.fs_clearance",
+                first,
+                &format!(
+                    "must be 0 (automatic) or at least a tenth of the free-surface spacing next to the body, {least:.6e} m here"
+                ),
+            ));
+        }
         let spec = GridSpec {
             dx,
             near,

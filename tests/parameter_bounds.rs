@@ -553,3 +553,20 @@ fn docs_list_every_parameter_range() {
         }
     }
 }
+
+#[test]
+fn a_clearance_below_a_tenth_of_the_near_spacing_is_refused() {
+    // The near spacing of the default grid is 0.096 m: 1e-4 m is inside the declared range of
+    // mesh.fs_clearance but too close to the waterline for the grid.
+    let mut c = accpot::Config::default();
+    c.mesh.fs_clearance = 1e-4;
+    let e = accpot::Simulation::new(c.clone()).expect_err("refused");
+    assert_eq!(e.kind(), ErrorKind::InvalidParameter);
+    let m = e.to_string();
+    assert!(
+        m.contains("mesh.fs_clearance") && m.contains("a tenth"),
+        "{m}"
+    );
+    c.mesh.fs_clearance = 0.02;
+    accpot::Simulation::new(c).expect("a fifth of the near spacing is accepted");
+}

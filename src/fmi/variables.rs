@@ -784,7 +784,7 @@ fn build() -> Table {
         Real,
         Some(M),
         (0.0, 1e3),
-        "Distance from the waterline at rest to the first free-surface node; 0 = automatic",
+        "Distance from the waterline at rest to the first free-surface node; 0 = a quarter of the spacing next to the body; else at least a tenth of that spacing",
         Param::FsClearance,
     );
     b.param(
