@@ -159,44 +159,60 @@ fn stretch(u: Real, start: End, end: End) -> Real {
     u - bs * u * (1.0 - u) * (1.0 - u) + be * u * u * (1.0 - u)
 }
 
-/// Crossings of the contour with z = 0 (arclengths), and whether the contour is wet at s = 0.
+/// Crossings of the contour with z = 0 as (arclength, whether the contour enters the water there
+/// going counter-clockwise), in ascending arclength.
 fn crossings(section: &Section, pose: &Pose) -> Vec<(Real, bool)> {
-    let z = |s: Real| pose.to_earth(section.point(s)).y;
-    // Sample points: every vertex plus a fine uniform sampling (exact for polygons since z is
-    // linear between vertices, and the circle crosses at most twice).
-    let mut samples: Vec<Real> = section.vertices_s();
-    let m = 720;
-    samples.extend((0..m).map(|k| section.perimeter * k as Real / m as Real));
-    samples.sort_by(|a, b| a.partial_cmp(b).unwrap());
-    samples.dedup_by(|a, b| (*a - *b).abs() < 1e-12 * section.perimeter);
-    let mut out = Vec::new();
-    let n = samples.len();
-    for k in 0..n {
-        let s0 = samples[k];
-        let s1 = if k + 1 < n {
-            samples[k + 1]
-        } else {
-            section.perimeter
-        };
-        let (z0, z1) = (z(s0), z(s1));
-        if (z0 >= 0.0) != (z1 >= 0.0) {
-            let (mut lo, mut hi) = (s0, s1);
-            for _ in 0..200 {
-                let mid = 0.5 * (lo + hi);
-                if (z(mid) >= 0.0) == (z0 >= 0.0) {
-                    lo = mid;
-                } else {
-                    hi = mid;
-                }
-                if hi - lo < 1e-15 * section.perimeter {
-                    break;
+    let (sa, ca) = pose.angle.sin_cos();
+    let p = section.perimeter;
+    match &section.curve {
+        Curve::Circle { radius } => {
+            // About the body origin: z(s) = z0 + R sin(phi + angle), phi = pi/2 + s/R, which
+            // crosses zero twice when |z0| < R (a tangent circle touches without crossing).
+            let q = -pose.origin.y / radius;
+            // (A NaN origin gives no crossings; the caller reports the body out of the water.)
+            if q.is_nan() || q.abs() >= 1.0 {
+                return Vec::new();
+            }
+            let a = q.asin();
+            let at = |psi: Real| section.wrap(radius * (psi - pose.angle - 0.5 * PI));
+            // Leaving the water where cos(phi + angle) > 0 (z rising with s), entering where < 0.
+            let mut out = vec![(at(a), false), (at(PI - a), true)];
+            out.sort_by(|x, y| x.0.total_cmp(&y.0));
+            out
+        }
+        Curve::Polygon { .. } => {
+            // z is linear between vertices, so every crossing lies in a segment whose ends have
+            // opposite signs.
+            let z = |s: Real| {
+                let q = section.point(s);
+                pose.origin.y + (sa * q.x + ca * q.y)
+            };
+            let samples = section.vertices_s();
+            let n = samples.len();
+            let mut out = Vec::new();
+            for k in 0..n {
+                let s0 = samples[k];
+                let s1 = if k + 1 < n { samples[k + 1] } else { p };
+                let (z0, z1) = (z(s0), z(s1));
+                if (z0 >= 0.0) != (z1 >= 0.0) {
+                    let (mut lo, mut hi) = (s0, s1);
+                    for _ in 0..200 {
+                        let mid = 0.5 * (lo + hi);
+                        if (z(mid) >= 0.0) == (z0 >= 0.0) {
+                            lo = mid;
+                        } else {
+                            hi = mid;
+                        }
+                        if hi - lo < 1e-15 * p {
+                            break;
+                        }
+                    }
+                    out.push((0.5 * (lo + hi), z0 >= 0.0));
                 }
             }
-            // true: the contour enters the water going counter-clockwise.
-            out.push((0.5 * (lo + hi), z0 >= 0.0));
+            out
         }
     }
-    out
 }
 
 impl WettedSurface {
