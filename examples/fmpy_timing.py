@@ -7,7 +7,11 @@ The FMU runs with its default parameters (the paper's forced heave) from t = 0 t
 communication step STEP, reading every output after each step, the way fmpy's own
 `simulate_fmu` records a run. The timed span is from fmi2Instantiate to the last fmi2DoStep
 (unzipping the FMU and loading its library are not timed: they are the program start of the
-library run). Prints one JSON object: seconds, steps, the final time and the final heave force.
+library run). Before the timed run, an untimed one of WARM_UP_STEPS steps in the same process
+instantiates and frees the FMU once, so that both sides are timed warm: `accpot bench` times the
+library inside its own long-running process, whose code pages, heap and faer's thread-local
+buffers are already in place, while this script is a fresh process each time. Prints one JSON
+object: seconds, steps, the final time and the final heave force.
 """
 
 import json
@@ -19,6 +23,36 @@ from fmpy import extract, read_model_description
 from fmpy.fmi2 import FMU2Slave
 
 
+WARM_UP_STEPS = 20
+
+
+def run(md, unzipped, outputs, steps, step):
+    """Instantiate, initialise, take `steps` communication steps reading every output after
+    each, and free; returns (seconds from fmi2Instantiate to the last fmi2DoStep, final force,
+    number of outputs)."""
+    force = next(v.valueReference for v in md.modelVariables if v.name == "force.heave.total")
+    fmu = FMU2Slave(
+        guid=md.guid,
+        unzipDirectory=unzipped,
+        modelIdentifier=md.coSimulation.modelIdentifier,
+        instanceName="timing",
+    )
+    t0 = time.perf_counter()
+    fmu.instantiate()
+    fmu.setupExperiment(startTime=0.0, stopTime=steps * step)
+    fmu.enterInitializationMode()
+    fmu.exitInitializationMode()
+    values = fmu.getReal(outputs)
+    for k in range(steps):
+        fmu.doStep(currentCommunicationPoint=k * step, communicationStepSize=step)
+        values = fmu.getReal(outputs)
+    seconds = time.perf_counter() - t0
+    final_force = fmu.getReal([force])[0]
+    fmu.terminate()
+    fmu.freeInstance()
+    return seconds, final_force, len(values)
+
+
 def main():
     if len(sys.argv) != 4:
         sys.exit("usage: fmpy_timing.py FMU STOP STEP")
@@ -27,29 +61,11 @@ def main():
         sys.exit(f"STOP ({stop}) and STEP ({step}) must be positive")
     md = read_model_description(path)
     outputs = [v.valueReference for v in md.modelVariables if v.causality == "output"]
-    force = next(v.valueReference for v in md.modelVariables if v.name == "force.heave.total")
     steps = int(round(stop / step))
     unzipped = extract(path)
     try:
-        fmu = FMU2Slave(
-            guid=md.guid,
-            unzipDirectory=unzipped,
-            modelIdentifier=md.coSimulation.modelIdentifier,
-            instanceName="timing",
-        )
-        t0 = time.perf_counter()
-        fmu.instantiate()
-        fmu.setupExperiment(startTime=0.0, stopTime=steps * step)
-        fmu.enterInitializationMode()
-        fmu.exitInitializationMode()
-        values = fmu.getReal(outputs)
-        for k in range(steps):
-            fmu.doStep(currentCommunicationPoint=k * step, communicationStepSize=step)
-            values = fmu.getReal(outputs)
-        seconds = time.perf_counter() - t0
-        final_force = fmu.getReal([force])[0]
-        fmu.terminate()
-        fmu.freeInstance()
+        run(md, unzipped, outputs, min(WARM_UP_STEPS, steps), step)
+        seconds, final_force, n_outputs = run(md, unzipped, outputs, steps, step)
     finally:
         shutil.rmtree(unzipped, ignore_errors=True)
     print(json.dumps({
@@ -57,7 +73,7 @@ def main():
         "steps": steps,
         "time": steps * step,
         "force_heave_total": final_force,
-        "outputs": len(values),
+        "outputs": n_outputs,
     }))
 
 
