@@ -215,3 +215,74 @@ fn symmetry_zeros_vanish_in_the_linear_limit() {
         );
     }
 }
+
+/// The radiated wave of a heaving section, fitted to the first-harmonic free-surface elevation
+/// of the last of `periods` periods between 35 m and the beach (right side): outgoing and
+/// incoming waves plus an algebraic near field, `Z(y) = c1 e^{iky} + c2 e^{-iky} + sum_n
+/// d_n (ky)^-n`, n = 2..4. Returns (damping over rho from the energy flux of both sides,
+/// incoming / outgoing amplitude, relative residual of the fit).
+fn radiated_heave_wave(shape: SectionShape, periods: usize) -> (f64, f64, f64) {
+    use nalgebra::{Complex, DMatrix, DVector};
+    let c = config(shape, Dof::Heave);
+    let (g, amp) = (c.fluid.gravity, c.motion[Dof::Heave.index()].amplitude);
+    let mut sim = accpot::Simulation::new(c).unwrap();
+    let n = 20;
+    let dt = 2.0 * PI / SIGMA / n as f64;
+    let nodes = sim.free_surface().y.len();
+    let mut z = vec![Complex::new(0.0, 0.0); nodes];
+    for k in 1..=periods * n {
+        let t = k as f64 * dt;
+        sim.step_to(t).unwrap();
+        if k > (periods - 1) * n {
+            let (zeta, _) = sim.free_surface_state();
+            for (zi, v) in z.iter_mut().zip(zeta) {
+                *zi +=
+                    Complex::new(v * (SIGMA * t).cos(), v * (SIGMA * t).sin()) * (2.0 / n as f64);
+            }
+        }
+    }
+    let fs = sim.free_surface();
+    let rows: Vec<usize> = (0..nodes)
+        .filter(|&i| fs.y[i] > 35.0 && fs.nu[i] == 0.0)
+        .collect();
+    let k = SIGMA * SIGMA / g;
+    let a = DMatrix::from_fn(rows.len(), 5, |r, j| {
+        let ky = k * fs.y[rows[r]];
+        match j {
+            0 => Complex::new(0.0, ky).exp(),
+            1 => Complex::new(0.0, -ky).exp(),
+            _ => Complex::new(ky.powi(-(j as i32)), 0.0),
+        }
+    });
+    let b = DVector::from_fn(rows.len(), |r, _| z[rows[r]]);
+    let x = a.clone().svd(true, true).solve(&b, 1e-14).unwrap();
+    let residual = (&a * &x - &b).norm() / b.norm();
+    let out = x[0].norm();
+    let damping = g * g * out * out / (SIGMA.powi(3) * amp * amp);
+    (damping, x[1].norm() / out, residual)
+}
+
+#[test]
+fn heave_damping_matches_the_fitted_radiated_wave() {
+    // The damping of the box in heave is 1/650 of its in-phase force, and the radiated wave is a
+    // small remainder next to the body's algebraic near field: the energy flux of the fitted wave
+    // checks it independently of the force (the first free-surface node at half a spacing gave
+    // +5.7% here, first order in the spacing; docs/method.md).
+    for (shape, name, tol) in [
+        (SectionShape::Box, "box", 0.01),
+        (SectionShape::Circle, "semicircle", 0.005),
+    ] {
+        let (_, b_ref) = reference(name, 1, 1).unwrap();
+        let (b, refl, res) = radiated_heave_wave(shape, 30);
+        println!(
+            "{name}: b33 from the radiated wave {b:.5} (ref {b_ref:.5}, {:+.3}%), incoming / outgoing {refl:.2e}, fit residual {res:.1e}",
+            100.0 * (b / b_ref - 1.0)
+        );
+        assert!(
+            res < 1e-3,
+            "{name}: the fit does not describe the free surface: {res}"
+        );
+        assert!(refl < 5e-3, "{name}: the beach reflects {refl}");
+        assert!((b / b_ref - 1.0).abs() < tol, "{name}: {b} vs {b_ref}");
+    }
+}
