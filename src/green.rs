@@ -468,6 +468,14 @@ impl PanelQuadrature {
     /// S and grad S of `panel` (the panel this was built from) at `x`, x not on the panel.
     #[inline]
     pub fn single_layer(&self, x: Vec2, panel: &Panel) -> (Real, Vec2) {
+        let dist = (x - self.mid).norm();
+        if dist > 1.6 * self.len {
+            let mut acc = Sum2::<Real, Vec2>::default();
+            for &(q, w) in &self.rules[far_rule(dist, self.len)] {
+                acc += single_layer_kernel(x, q, w);
+            }
+            return (acc.0, acc.1);
+        }
         match panel.shape {
             PanelShape::Arc {
                 centre,
@@ -475,35 +483,14 @@ impl PanelQuadrature {
                 phi0,
                 phi1,
             } => {
-                let len = self.len;
-                let dist = (x - self.mid).norm();
-                if dist > 1.6 * len {
-                    let mut acc = Sum2::<Real, Vec2>::default();
-                    for &(q, w) in &self.rules[far_rule(dist, len)] {
-                        acc += single_layer_kernel(x, q, w);
-                    }
-                    (acc.0, acc.1)
-                } else {
-                    let mut acc = Sum2::<Real, Vec2>::default();
-                    let f = |q: Vec2, _nq: Vec2, w: Real| single_layer_kernel(x, q, w);
-                    let pm = 0.5 * (phi0 + phi1);
-                    arc_adaptive(x, centre, radius, phi0, pm, 1, &f, &mut acc);
-                    arc_adaptive(x, centre, radius, pm, phi1, 1, &f, &mut acc);
-                    (acc.0, acc.1)
-                }
+                let mut acc = Sum2::<Real, Vec2>::default();
+                let f = |q: Vec2, _nq: Vec2, w: Real| single_layer_kernel(x, q, w);
+                let pm = 0.5 * (phi0 + phi1);
+                arc_adaptive(x, centre, radius, phi0, pm, 1, &f, &mut acc);
+                arc_adaptive(x, centre, radius, pm, phi1, 1, &f, &mut acc);
+                (acc.0, acc.1)
             }
-            PanelShape::Straight => {
-                let dist = (x - self.mid).norm();
-                if dist > 1.6 * self.len {
-                    let mut acc = Sum2::<Real, Vec2>::default();
-                    for &(q, w) in &self.rules[far_rule(dist, self.len)] {
-                        acc += single_layer_kernel(x, q, w);
-                    }
-                    (acc.0, acc.1)
-                } else {
-                    single_layer(x, panel)
-                }
-            }
+            PanelShape::Straight => single_layer(x, panel),
         }
     }
 }
