@@ -540,17 +540,20 @@ impl Config {
         Ok(())
     }
 
+    /// The frequencies \[rad/s] of the harmonic motions with a positive amplitude.
+    pub fn harmonic_frequencies(&self) -> impl Iterator<Item = f64> + '_ {
+        self.motion
+            .iter()
+            .filter(|m| m.mode == MotionMode::Harmonic && m.amplitude > 0.0)
+            .map(|m| m.frequency)
+    }
+
     /// The start-up ramp length in seconds, resolving the automatic default.
     pub fn ramp_duration(&self) -> f64 {
         if self.ramp_time >= 0.0 {
             return self.ramp_time;
         }
-        let slowest = self
-            .motion
-            .iter()
-            .filter(|m| m.mode == MotionMode::Harmonic && m.amplitude > 0.0)
-            .map(|m| m.frequency)
-            .fold(f64::INFINITY, f64::min);
+        let slowest = self.harmonic_frequencies().fold(f64::INFINITY, f64::min);
         if slowest.is_finite() {
             2.0 * 2.0 * std::f64::consts::PI / slowest
         } else {

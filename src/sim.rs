@@ -397,12 +397,7 @@ impl Simulation {
         }
         let block = Arc::new(FreeSurfaceBlock::new(&fs));
         let nf = fs.len();
-        let forcing = config
-            .motion
-            .iter()
-            .filter(|d| d.mode == MotionMode::Harmonic && d.amplitude > 0.0)
-            .map(|d| d.frequency)
-            .fold(0.0, Real::max);
+        let forcing = config.harmonic_frequencies().fold(0.0, Real::max);
         // The shortest period the step must resolve: of the waves the free surface is sized for,
         // or of the forcing.
         let period = if fsurf {
@@ -571,12 +566,7 @@ impl Simulation {
         if m.wave_frequency > 0.0 {
             return (m.wave_frequency, m.wave_frequency);
         }
-        let f: Vec<Real> = config
-            .motion
-            .iter()
-            .filter(|d| d.mode == MotionMode::Harmonic && d.amplitude > 0.0)
-            .map(|d| d.frequency)
-            .collect();
+        let f: Vec<Real> = config.harmonic_frequencies().collect();
         if f.is_empty() {
             let (yl, yr) = match w.waterline {
                 Some([l, r]) => (l.x, r.x),
