@@ -34,7 +34,8 @@ pub struct GridSpec {
     pub desing: Real,
     /// Node spacing next to the body \[m] (graded by 1.2 per node up to `dx`).
     pub near: Real,
-    /// Distance of the first node from the waterline at rest \[m].
+    /// Distance of the first node from the waterline at rest \[m]; at least [`MIN_CLEARANCE`]
+    /// times `near` (`Simulation::new` refuses less).
     pub first: Real,
     /// Length over which the nodes follow the moving waterline \[m].
     pub follow: Real,
@@ -81,7 +82,7 @@ impl FreeSurfaceGrid {
         let mut d = Vec::new();
         let mut h = Vec::new();
         let mut hh = spec.near.min(spec.dx);
-        let mut x = spec.first.max(MIN_CLEARANCE * hh);
+        let mut x = spec.first;
         while hh < spec.dx * 0.999 {
             d.push(x);
             h.push(hh);

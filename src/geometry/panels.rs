@@ -162,7 +162,6 @@ fn stretch(u: Real, start: End, end: End) -> Real {
 /// Crossings of the contour with z = 0 as (arclength, whether the contour enters the water there
 /// going counter-clockwise), in ascending arclength.
 fn crossings(section: &Section, pose: &Pose) -> Vec<(Real, bool)> {
-    let (sa, ca) = pose.angle.sin_cos();
     let p = section.perimeter;
     match &section.curve {
         Curve::Circle { radius } => {
@@ -183,10 +182,7 @@ fn crossings(section: &Section, pose: &Pose) -> Vec<(Real, bool)> {
         Curve::Polygon { .. } => {
             // z is linear between vertices, so every crossing lies in a segment whose ends have
             // opposite signs.
-            let z = |s: Real| {
-                let q = section.point(s);
-                pose.origin.y + (sa * q.x + ca * q.y)
-            };
+            let z = |s: Real| pose.to_earth(section.point(s)).y;
             let samples = section.vertices_s();
             let n = samples.len();
             let mut out = Vec::new();
