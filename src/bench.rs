@@ -25,7 +25,8 @@
 //! The FMU against the library ([`fmu_over_library`]): where the FMI 2.0 FMU
 //! (`target/fmu/accpot.fmu`, `fmu/build.sh`; or `ACCPOT_BENCH_FMU`) and a Python with fmpy
 //! (`.venv/bin/python`, `tests/python/run.sh`; or `ACCPOT_BENCH_PYTHON`) exist,
-//! `examples/fmpy_timing.py` runs the paper's forced heave (the defaults) in fmpy for
+//! `examples/fmpy_timing.py` runs the paper's forced heave at the defaults (their free surface of
+//! eight wavelengths, not the paper's four) in fmpy for
 //! [`FMU_PERIODS`] periods at a communication step of T/50, and the same run is timed through
 //! `Simulation::step_to` at the same communication points; the two alternate [`FMU_REPEATS`]
 //! times and `fmu_over_library` is the ratio of the fastest of each. Where either is missing the
@@ -74,6 +75,10 @@ pub struct StepCost {
 /// shared: other jobs only ever add time).
 const BATCHES: u32 = 5;
 
+/// Free surface before the beach in the paper's resolution (Sect. 4.2: 100 nodes a side over
+/// about four wavelengths), which the step-cost measurements keep; the default is longer.
+pub const PAPER_FS_WAVELENGTHS: f64 = 4.0;
+
 /// This thread's time on the CPU so far, from /proc/thread-self/schedstat (Linux), if available.
 pub fn thread_cpu_time() -> Option<Duration> {
     let s = std::fs::read_to_string("/proc/thread-self/schedstat").ok()?;
@@ -88,6 +93,7 @@ pub fn step_cost(body_panels: usize, steps: u32) -> Result<StepCost> {
     let scale = body_panels as f64 / 150.0;
     c.mesh.body_panels = body_panels;
     c.mesh.fs_nodes_per_wavelength = (25.0 * scale).clamp(8.0, 400.0);
+    c.mesh.fs_wavelengths = PAPER_FS_WAVELENGTHS;
     // The default step: T/20 (on grids of more than 1000 free-surface nodes, which step
     // explicitly, at most 0.95 x the stability limit).
     let mut sim = Simulation::new(c)?;
@@ -242,6 +248,7 @@ pub fn equal_accuracy_config(formulation: Formulation) -> Config {
     c.fluid.free_surface = true;
     c.mesh.body_panels = 150;
     c.mesh.fs_nodes_per_wavelength = 25.0;
+    c.mesh.fs_wavelengths = PAPER_FS_WAVELENGTHS;
     c.mesh.fs_refinement = 1.0;
     c.mesh.wave_frequency = SIGMA;
     c.solver.formulation = formulation;
@@ -387,7 +394,7 @@ fn json_field(text: &str, key: &str) -> Option<f64> {
     v.get(key)?.as_f64()
 }
 
-/// The paper's forced heave (the defaults) for [`FMU_PERIODS`] periods at a communication
+/// The paper's forced heave at the defaults for [`FMU_PERIODS`] periods at a communication
 /// step of T/50, driven by fmpy (`examples/fmpy_timing.py`, FMI 2.0 co-simulation, every
 /// output read after each step) and through `Simulation::step_to` at the same communication
 /// points (every output copied after each step). `Err` says why it was not measured.

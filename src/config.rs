@@ -231,7 +231,8 @@ pub struct MeshParams {
     /// default 25; range \[8, 400].
     pub fs_nodes_per_wavelength: f64,
     /// `mesh.fs_wavelengths`: length of the uniformly spaced free surface on each side, in
-    /// wavelengths of the longest wave; default 4; range \[0.5, 100].
+    /// wavelengths of the longest wave; default 8 (the paper's 4 leave the small heave damping of
+    /// the box 1.8% high, docs/method.md); range \[0.5, 100].
     pub fs_wavelengths: f64,
     /// `mesh.beach_wavelengths`: length of the stretched, damped outer free surface (the beach)
     /// on each side, in wavelengths of the longest wave; default 4; range \[0.5, 100].
@@ -383,7 +384,7 @@ impl Default for Config {
             mesh: MeshParams {
                 body_panels: 150,
                 fs_nodes_per_wavelength: 25.0,
-                fs_wavelengths: 4.0,
+                fs_wavelengths: 8.0,
                 beach_wavelengths: 4.0,
                 far_field_wavelengths: 32.0,
                 beach_growth: 1.08,

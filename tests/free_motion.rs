@@ -189,7 +189,12 @@ fn box_roll_decay_matches_the_linear_prediction() {
 fn semicircle_heave_decay() {
     // The semicircle is heavily damped (zeta about 0.16) and its added mass varies fast with
     // frequency, so its decay is not quite that of one oscillator (the first cycle, still carrying
-    // the release, runs 4% short); the second cycle is checked against the prediction.
+    // the release, runs 4% short). Its second cycle converges with the length of the free surface,
+    // although no wave reaches the beach within the decay (the heaving section's flux returns
+    // through the free surface far out): the period is 1.11% below the single-frequency
+    // prediction with 4 wavelengths, 2.5% with 8 (the default), 2.8% with 16 and 24. Checked: the
+    // default against twice its length, and that converged period against the prediction, which
+    // is off by those 2.8%.
     let (wn, zeta) = predicted_heave(
         SectionShape::Circle,
         RHO * 50.0 * PI,
@@ -197,14 +202,22 @@ fn semicircle_heave_decay() {
         &[0.70, 0.80, 0.90],
     );
     let (period, peaks) = decay(SectionShape::Circle, 0.2, 0.1, 250);
+    let mut long = free(SectionShape::Circle, Dof::Heave);
+    long.mesh.fs_wavelengths *= 2.0;
+    let (converged, _) = decay_of(long, Dof::Heave, 0.2, 0.1, 250);
     let predicted = 2.0 * PI / wn;
     println!(
-        "semicircle: second period {period:.4} s, single-frequency prediction {predicted:.4} s ({:+.2}%), predicted damping ratio {zeta:.4}; peaks {peaks:?}",
-        100.0 * (period / predicted - 1.0)
+        "semicircle: second period {period:.4} s, with twice the free surface {converged:.4} s ({:+.2}%), single-frequency prediction {predicted:.4} s ({:+.2}%), predicted damping ratio {zeta:.4}; peaks {peaks:?}",
+        100.0 * (period / converged - 1.0),
+        100.0 * (converged / predicted - 1.0)
     );
     assert!(
-        (period / predicted - 1.0).abs() < 0.02,
-        "{period} vs {predicted}"
+        (period / converged - 1.0).abs() < 0.005,
+        "{period} vs {converged}"
+    );
+    assert!(
+        (converged / predicted - 1.0).abs() < 0.03,
+        "{converged} vs {predicted}"
     );
     assert!(peaks.windows(2).all(|w| w[1] < w[0]), "{peaks:?}");
 }

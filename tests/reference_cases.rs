@@ -48,10 +48,11 @@ fn check(name: &str, c: &Coefficients, j: usize) {
         if a_ref == 0.0 {
             // Zero by symmetry in linear theory. The body-exact run at 0.1 m keeps a
             // second-order part (the heave force of a swaying section is even in the sway) whose
-            // start-up transient leaks into the first harmonic at about 1e-3 of the diagonal;
+            // slow start-up transient leaks into the first harmonic: for the box's a32, -2.2e-3,
+            // +3.3e-3, -2.2e-3 of a22 analysing periods 5-7, 8-10, 11-13 (half of that at 0.05 m);
             // `symmetry_zeros_vanish_in_the_linear_limit` checks the linear limit.
-            assert!(a.abs() < 2e-3 * diag.0.abs(), "{name} a{i}{j} = {a}");
-            assert!(b.abs() < 2e-3 * diag.1.abs(), "{name} b{i}{j} = {b}");
+            assert!(a.abs() < 4e-3 * diag.0.abs(), "{name} a{i}{j} = {a}");
+            assert!(b.abs() < 4e-3 * diag.1.abs(), "{name} b{i}{j} = {b}");
             continue;
         }
         assert!(
@@ -242,10 +243,10 @@ fn radiated_heave_wave(shape: SectionShape, periods: usize) -> (f64, f64, f64) {
         }
     }
     let fs = sim.free_surface();
-    let rows: Vec<usize> = (0..nodes)
-        .filter(|&i| fs.y[i] > 35.0 && fs.nu[i] == 0.0)
-        .collect();
     let k = SIGMA * SIGMA / g;
+    let rows: Vec<usize> = (0..nodes)
+        .filter(|&i| fs.y[i] > 35.0 && fs.y[i] < 35.0 + 3.0 * 2.0 * PI / k && fs.nu[i] == 0.0)
+        .collect();
     let a = DMatrix::from_fn(rows.len(), 5, |r, j| {
         let ky = k * fs.y[rows[r]];
         match j {
@@ -267,13 +268,15 @@ fn heave_damping_matches_the_fitted_radiated_wave() {
     // The damping of the box in heave is 1/650 of its in-phase force, and the radiated wave is a
     // small remainder next to the body's algebraic near field: the energy flux of the fitted wave
     // checks it independently of the force (the first free-surface node at half a spacing gave
-    // +5.7% here, first order in the spacing; docs/method.md).
+    // +5.7% here, first order in the spacing; docs/method.md). The fit takes three wavelengths
+    // from 35 m out after 50 periods, when the start-up's slower components, which come back
+    // from the beach, have left them (after 30 periods the fit residual was still 1.3e-3).
     for (shape, name, tol) in [
         (SectionShape::Box, "box", 0.01),
         (SectionShape::Circle, "semicircle", 0.005),
     ] {
         let (_, b_ref) = reference(name, 1, 1).unwrap();
-        let (b, refl, res) = radiated_heave_wave(shape, 30);
+        let (b, refl, res) = radiated_heave_wave(shape, 50);
         println!(
             "{name}: b33 from the radiated wave {b:.5} (ref {b_ref:.5}, {:+.3}%), incoming / outgoing {refl:.2e}, fit residual {res:.1e}",
             100.0 * (b / b_ref - 1.0)

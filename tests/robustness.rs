@@ -50,6 +50,7 @@ fn corrupted_states_are_rejected_without_panics() {
     let mut rng = Rng(0x9E3779B97F4A7C15);
     let runs = 5000;
     let mut accepted = 0;
+    let mut unchanged = 0;
     let mut paths = std::collections::BTreeSet::new();
     for k in 0..runs {
         let mut b = blob.clone();
@@ -67,6 +68,11 @@ fn corrupted_states_are_rejected_without_panics() {
             }
             _ => b = (0..rng.below(4096)).map(|_| rng.next() as u8).collect(),
         }
+        if b == blob {
+            // A random byte equal to the one it replaces: not a corruption.
+            unchanged += 1;
+            continue;
+        }
         let r = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| a.restore_state(&b)));
         match r.expect("restore_state must not panic") {
             Ok(()) => accepted += 1,
@@ -80,8 +86,9 @@ fn corrupted_states_are_rejected_without_panics() {
         assert_eq!(a.outputs(), &before);
     }
     println!(
-        "{runs} corrupted state blobs: {accepted} accepted, {} rejected, by {} distinct checks:",
-        runs - accepted,
+        "{} corrupted state blobs ({unchanged} of {runs} mutations left the blob unchanged): {accepted} accepted, {} rejected, by {} distinct checks:",
+        runs - unchanged,
+        runs - unchanged - accepted,
         paths.len()
     );
     for p in &paths {

@@ -62,9 +62,10 @@ fn heave_coefficients_beyond_the_explicit_limit_equal_those_of_fine_steps() {
 
 #[test]
 fn a_step_far_beyond_the_explicit_limit_stays_bounded_over_many_periods() {
-    // T/8 = 3.35 times the explicit limit, 60 periods: the heave force amplitude of the last
-    // period equals that of period 30 (the start-up transient has decayed to 1e-5 by then, as
-    // at fine steps; the fixed-point iteration is unstable beyond omega h = 2.07).
+    // T/8 = 3.35 times the explicit limit, 90 periods: the heave force amplitude of the last
+    // period equals that of period 60 (the start-up transient, and its reflection from the
+    // beach eight wavelengths out, which returns around period 32, have decayed by then, as at
+    // fine steps; the fixed-point iteration is unstable beyond omega h = 2.07).
     let mut c = Config::default();
     c.solver.step = period() / 8.0;
     let mut s = Simulation::new(c).unwrap();
@@ -72,7 +73,7 @@ fn a_step_far_beyond_the_explicit_limit_stays_bounded_over_many_periods() {
     let mut amp = Vec::new();
     let mut f = Vec::new();
     let mut top: f64 = 0.0;
-    for k in 1..=60 * 8 {
+    for k in 1..=90 * 8 {
         s.step_to(k as f64 * period() / 8.0).unwrap();
         f.push(s.outputs().force_total[1]);
         let (zeta, _) = s.free_surface_state();
@@ -89,10 +90,10 @@ fn a_step_far_beyond_the_explicit_limit_stays_bounded_over_many_periods() {
             f.clear();
         }
     }
-    let change = amp[59] / amp[29] - 1.0;
+    let change = amp[89] / amp[59] - 1.0;
     println!(
-        "T/8: heave force amplitude period 10 {:.6e}, 20 {:.6e}, 30 {:.6e}, 40 {:.6e}, 60 {:.6e} (60 against 30: {change:+.2e}); largest elevation {top:.4} m",
-        amp[9], amp[19], amp[29], amp[39], amp[59]
+        "T/8: heave force amplitude period 10 {:.6e}, 30 {:.6e}, 40 {:.6e}, 60 {:.6e}, 90 {:.6e} (90 against 60: {change:+.2e}); largest elevation {top:.4} m",
+        amp[9], amp[29], amp[39], amp[59], amp[89]
     );
     assert!(change.abs() < 1e-4, "{change}");
     assert!(top < 0.2, "{top}");

@@ -157,6 +157,7 @@ impl Case {
         c.fluid.free_surface = self.free_surface;
         c.mesh.body_panels = mesh.body_panels;
         c.mesh.fs_nodes_per_wavelength = mesh.fs_nodes_per_wavelength;
+        c.mesh.fs_wavelengths = 4.0;
         c.mesh.fs_refinement = 1.0;
         // The grid is sized by the forcing frequency, also when a slower roll is added.
         c.mesh.wave_frequency = SIGMA;
