@@ -4,7 +4,7 @@
  *   gcc -std=c11 -Wall -Wextra -Werror -Iinclude examples/c/accpot_demo.c \
  *       -Ltarget/release -laccpot -Wl,-rpath,$PWD/target/release -o accpot_demo
  *
- * Usage: accpot_demo STEPS STEP
+ * Usage: accpot_demo STEPS STEP [NAME=VALUE ...]   (real parameters set before accpot_init)
  */
 #include <stdio.h>
 #include <stdlib.h>
@@ -50,6 +50,17 @@ int main(int argc, char **argv) {
     EXPECT(sim != NULL);
     CHECK(sim, accpot_set_parameter(sim, "motion.heave.amplitude", 0.1));
     CHECK(sim, accpot_set_parameter_string(sim, "solver.formulation", "bandyk"));
+    for (int i = 3; i < argc; i++) {
+        char name[128];
+        const char *eq = strchr(argv[i], '=');
+        if (!eq || (size_t)(eq - argv[i]) >= sizeof name) {
+            fprintf(stderr, "expected NAME=VALUE, got `%s`\n", argv[i]);
+            return 2;
+        }
+        memcpy(name, argv[i], (size_t)(eq - argv[i]));
+        name[eq - argv[i]] = '\0';
+        CHECK(sim, accpot_set_parameter(sim, name, atof(eq + 1)));
+    }
     CHECK(sim, accpot_init(sim));
 
     AccpotOutputs out;

@@ -50,8 +50,9 @@ static void logger(fmi2ComponentEnvironment env, fmi2String name, fmi2Status sta
     } while (0)
 
 int main(int argc, char **argv) {
-    if (argc != 7) {
-        fprintf(stderr, "usage: %s BINARY GUID RESOURCE_URI VR STEPS STEP\n", argv[0]);
+    if (argc < 7) {
+        fprintf(stderr, "usage: %s BINARY GUID RESOURCE_URI VR STEPS STEP [PARAMETER_VR=VALUE ...]\n",
+                argv[0]);
         return 2;
     }
     void *lib = dlopen(argv[1], RTLD_NOW | RTLD_LOCAL);
@@ -69,6 +70,7 @@ int main(int argc, char **argv) {
     LOAD(fmi2ExitInitializationModeTYPE, exit_init, "fmi2ExitInitializationMode");
     LOAD(fmi2DoStepTYPE, do_step, "fmi2DoStep");
     LOAD(fmi2GetRealTYPE, get_real, "fmi2GetReal");
+    LOAD(fmi2SetRealTYPE, set_real, "fmi2SetReal");
     LOAD(fmi2GetFMUstateTYPE, get_state, "fmi2GetFMUstate");
     LOAD(fmi2SetFMUstateTYPE, set_state, "fmi2SetFMUstate");
     LOAD(fmi2FreeFMUstateTYPE, free_state, "fmi2FreeFMUstate");
@@ -86,6 +88,17 @@ int main(int argc, char **argv) {
         return 1;
     }
     CHECK(setup(c, fmi2False, 0.0, 0.0, fmi2False, 0.0));
+    /* Real parameters, by value reference, before initialisation. */
+    for (int i = 7; i < argc; i++) {
+        char *end = NULL;
+        fmi2ValueReference pvr = (fmi2ValueReference)strtoul(argv[i], &end, 10);
+        if (end == argv[i] || *end != '=') {
+            fprintf(stderr, "expected PARAMETER_VR=VALUE, got `%s`\n", argv[i]);
+            return 2;
+        }
+        fmi2Real v = atof(end + 1);
+        CHECK(set_real(c, &pvr, 1, &v));
+    }
     CHECK(enter_init(c));
     CHECK(exit_init(c));
 

@@ -1,6 +1,8 @@
 """The C examples: the native API program and the dlopen FMI 2.0 master, built with gcc and run
 (also under valgrind); the master is compiled against the official headers plus the Rust
-declarations of the exports, so a drifting signature fails to compile."""
+declarations of the exports, so a drifting signature fails to compile. The runs take the paper's
+four-wavelength free surface (a parameter each program sets before initialisation) rather than
+the default eight, which keeps the valgrind runs short."""
 
 import os
 import shutil
@@ -13,6 +15,7 @@ from fmpy import simulate_fmu
 from conftest import FMPY_HEADERS, FMU2, LIBACCPOT, ROOT, vrs
 
 STEPS, H = 4, 0.05
+FS_WAVELENGTHS = 4.0
 CFLAGS = ["-std=c11", "-Wall", "-Wextra", "-Werror", "-g"]
 VALGRIND = shutil.which("valgrind")
 
@@ -44,7 +47,9 @@ def parse(out):
 
 @pytest.fixture(scope="module")
 def reference_force():
-    return simulate_fmu(FMU2, stop_time=STEPS * H, output_interval=H)["force.heave.total"]
+    return simulate_fmu(
+        FMU2, stop_time=STEPS * H, output_interval=H, start_values={"mesh.fs_wavelengths": FS_WAVELENGTHS}
+    )["force.heave.total"]
 
 
 def run(cmd, valgrind=False):
@@ -64,7 +69,7 @@ def test_native_api_program(tmpdir_path, reference_force, valgrind):
          "-L" + libdir, "-laccpot", "-Wl,-rpath," + libdir, "-o", exe],
         check=True,
     )
-    series, extra = parse(run([exe, str(STEPS), str(H)], valgrind))
+    series, extra = parse(run([exe, str(STEPS), str(H), f"mesh.fs_wavelengths={FS_WAVELENGTHS}"], valgrind))
     np.testing.assert_allclose(series, reference_force, rtol=1e-12)
     assert float(extra["restored"]) == series[-1]
     assert extra["version"]
@@ -76,7 +81,11 @@ def test_fmi2_master_loads_the_fmu_binary(tmpdir_path, unzipped, md2, reference_
     assert r.returncode == 0, r.stderr
     binary = os.path.join(unzipped[2], "binaries", "linux64", "accpot.so")
     uri = "file://" + os.path.join(unzipped[2], "resources")
-    out = run([exe, binary, md2.guid, uri, str(vrs(md2)["force.heave.total"]), str(STEPS), str(H)], valgrind)
+    v = vrs(md2)
+    out = run(
+        [exe, binary, md2.guid, uri, str(v["force.heave.total"]), str(STEPS), str(H), f"{v['mesh.fs_wavelengths']}={FS_WAVELENGTHS}"],
+        valgrind,
+    )
     series, extra = parse(out)
     np.testing.assert_allclose(series, reference_force, rtol=1e-12)
     assert float(extra["restored"]) == series[-1]
