@@ -3,6 +3,7 @@
 #![allow(dead_code)]
 
 use accpot::analysis::{Coefficients, forced_coefficients};
+use accpot::bench::PAPER_FS_WAVELENGTHS;
 use accpot::{Config, Dof, Formulation, MotionMode, Result, SectionShape};
 use std::f64::consts::PI;
 
@@ -157,7 +158,7 @@ impl Case {
         c.fluid.free_surface = self.free_surface;
         c.mesh.body_panels = mesh.body_panels;
         c.mesh.fs_nodes_per_wavelength = mesh.fs_nodes_per_wavelength;
-        c.mesh.fs_wavelengths = 4.0;
+        c.mesh.fs_wavelengths = PAPER_FS_WAVELENGTHS;
         c.mesh.fs_refinement = 1.0;
         // The grid is sized by the forcing frequency, also when a slower roll is added.
         c.mesh.wave_frequency = SIGMA;
