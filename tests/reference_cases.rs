@@ -218,7 +218,7 @@ fn symmetry_zeros_vanish_in_the_linear_limit() {
 }
 
 /// The radiated wave of a heaving section, fitted to the first-harmonic free-surface elevation
-/// of the last of `periods` periods between 35 m and the beach (right side): outgoing and
+/// of the last of `periods` periods over three wavelengths from 35 m out (right side): outgoing and
 /// incoming waves plus an algebraic near field, `Z(y) = c1 e^{iky} + c2 e^{-iky} + sum_n
 /// d_n (ky)^-n`, n = 2..4. Returns (damping over rho from the energy flux of both sides,
 /// incoming / outgoing amplitude, relative residual of the fit).
