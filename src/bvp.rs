@@ -53,41 +53,49 @@ impl FreeSurfaceBlock {
     /// The block of `fs`, recomputing from `self` (the block of a grid with the same layout)
     /// only the rows and columns of nodes that moved.
     pub fn updated(&self, fs: &FreeSurfaceGrid) -> Self {
-        let n = fs.len();
         let mut b = self.clone();
+        b.update(fs);
+        b
+    }
+
+    /// Turn this block (of a grid with the same layout as `fs`) into the block of `fs` in place:
+    /// the rows and columns of the nodes and sources that differ from its own are recomputed,
+    /// with the same values, bit for bit, as [`FreeSurfaceBlock::new`].
+    pub fn update(&mut self, fs: &FreeSurfaceGrid) {
+        let n = fs.len();
         let moved: Vec<usize> = (0..n)
             .filter(|&k| fs.y[k] != self.nodes[k].x || fs.height[k] != self.sources[k].y)
             .collect();
+        if moved.is_empty() {
+            return;
+        }
         for &k in &moved {
-            b.nodes[k] = Vec2::new(fs.y[k], 0.0);
-            b.sources[k] = Vec2::new(fs.y[k], fs.height[k]);
+            self.nodes[k] = Vec2::new(fs.y[k], 0.0);
+            self.sources[k] = Vec2::new(fs.y[k], fs.height[k]);
         }
-        let sx: Vec<Real> = b.sources.iter().map(|p| p.x).collect();
-        let sz: Vec<Real> = b.sources.iter().map(|p| p.y).collect();
-        let nx: Vec<Real> = b.nodes.iter().map(|p| p.x).collect();
-        let nz: Vec<Real> = b.nodes.iter().map(|p| p.y).collect();
-        {
-            let (mut g, mut gx, mut gz) = (vec![0.0; n], vec![0.0; n], vec![0.0; n]);
-            for &k in &moved {
-                // Row k: the node moved (G(p_k, y_m) from the sources' side: r -> -r).
-                point_sources(b.nodes[k], &sx, &sz, &mut g, &mut gx, &mut gz);
-                for m in 0..n {
-                    b.g[(k, m)] = g[m];
-                    b.gz[(k, m)] = -gz[m];
-                }
-                // Column k: its source moved.
-                point_sources(
-                    b.sources[k],
-                    &nx,
-                    &nz,
-                    b.g.col_as_slice_mut(k),
-                    &mut gx,
-                    &mut gz,
-                );
-                b.gz.col_as_slice_mut(k).copy_from_slice(&gz);
+        let sx: Vec<Real> = self.sources.iter().map(|p| p.x).collect();
+        let sz: Vec<Real> = self.sources.iter().map(|p| p.y).collect();
+        let nx: Vec<Real> = self.nodes.iter().map(|p| p.x).collect();
+        let nz: Vec<Real> = self.nodes.iter().map(|p| p.y).collect();
+        let (mut g, mut gx, mut gz) = (vec![0.0; n], vec![0.0; n], vec![0.0; n]);
+        for &k in &moved {
+            // Row k: the node moved (G(p_k, y_m) from the sources' side: r -> -r).
+            point_sources(self.nodes[k], &sx, &sz, &mut g, &mut gx, &mut gz);
+            for m in 0..n {
+                self.g[(k, m)] = g[m];
+                self.gz[(k, m)] = -gz[m];
             }
+            // Column k: its source moved.
+            point_sources(
+                self.sources[k],
+                &nx,
+                &nz,
+                self.g.col_as_slice_mut(k),
+                &mut gx,
+                &mut gz,
+            );
+            self.gz.col_as_slice_mut(k).copy_from_slice(&gz);
         }
-        b
     }
 
     /// Compute the block of a grid.

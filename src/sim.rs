@@ -227,6 +227,17 @@ pub struct Evaluation {
     pub acceleration: [Real; 3],
 }
 
+/// A free-surface block kept for reuse. A clone of the simulation starts without one (it is
+/// storage, not state).
+#[derive(Debug, Default)]
+struct SpareBlock(Option<FreeSurfaceBlock>);
+
+impl Clone for SpareBlock {
+    fn clone(&self) -> Self {
+        Self(None)
+    }
+}
+
 /// A running simulation.
 #[derive(Debug, Clone)]
 pub struct Simulation {
@@ -235,6 +246,8 @@ pub struct Simulation {
     plan: PanelPlan,
     fs: FreeSurfaceGrid,
     block: Arc<FreeSurfaceBlock>,
+    /// A block no longer in use, kept to be updated in place by the next step whose nodes move.
+    spare: SpareBlock,
     time: f64,
     inputs: Inputs,
     input_time: f64,
@@ -417,6 +430,7 @@ impl Simulation {
             plan,
             fs,
             block,
+            spare: SpareBlock::default(),
             time: 0.0,
             inputs: Inputs::default(),
             input_time: 0.0,
@@ -1097,7 +1111,13 @@ impl Simulation {
         }
         // Rows and columns of nodes that moved or whose sources were lowered are recomputed.
         let block = if fs.moved_from(&self.fs) {
-            Arc::new(self.block.updated(&fs))
+            Arc::new(match self.spare.0.take() {
+                Some(mut b) if b.nodes.len() == fs.len() => {
+                    b.update(&fs);
+                    b
+                }
+                _ => self.block.updated(&fs),
+            })
         } else {
             self.block.clone()
         };
@@ -1549,13 +1569,17 @@ impl Simulation {
         self.zeta = z1;
         self.phi = p1;
         self.fs = geo.fs.clone();
-        self.block = geo.block.clone();
+        let old_block = std::mem::replace(&mut self.block, geo.block.clone());
         self.d1 = d1;
         self.d2 = d2;
         self.outputs = o;
         self.body = body;
         self.geometry = Some(Arc::new(geo));
         self.last_eval = Some(Arc::new(ev));
+        // The last step's block, if nothing else holds it, is the next one's to overwrite.
+        if let Ok(b) = Arc::try_unwrap(old_block) {
+            self.spare.0 = Some(b);
+        }
         self.profile.steps += 1;
         Ok(())
     }
