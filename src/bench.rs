@@ -127,10 +127,10 @@ pub fn step_cost(body_panels: usize, steps: u32) -> Result<StepCost> {
     let per = |a: Duration, b: Duration| (a - b) / per_batch;
     let kin = sim.kinematics(sim.time());
     let geo = sim.build_geometry(kin)?;
-    let asm = Bvp::assemble(&geo.wetted, &geo.fs, &geo.block)?;
+    let matrix = Bvp::assemble(&geo.wetted, &geo.fs, &geo.block)?.matrix(&geo.block);
     // About 0.1 s per batch (an LU of 348 unknowns takes about 1 ms): the thread's CPU time is
     // updated at scheduler ticks, so a batch must span many of them.
-    let reps = (100_000_000_000 / (asm.matrix.nrows().pow(3) as u64 * 30 + 1)).clamp(3, 200) as u32;
+    let reps = (100_000_000_000 / (matrix.nrows().pow(3) as u64 * 30 + 1)).clamp(3, 200) as u32;
     let global = faer::get_global_parallelism();
     let mut lu = Duration::MAX;
     let mut cpu_lu: Option<Duration> = None;
@@ -140,7 +140,7 @@ pub fn step_cost(body_panels: usize, steps: u32) -> Result<StepCost> {
             let c0 = thread_cpu_time();
             let tl = Instant::now();
             for _ in 0..reps {
-                std::hint::black_box(asm.matrix.partial_piv_lu());
+                std::hint::black_box(matrix.partial_piv_lu());
             }
             lu = lu.min(tl.elapsed() / reps);
             // Threads other than this one are not counted: only the sequential run is comparable.

@@ -34,6 +34,7 @@ use faer::linalg::lu::partial_pivoting::{factor, solve};
 use faer::linalg::matmul::matmul;
 use faer::perm::PermRef;
 use faer::{Accum, Mat, MatMut, MatRef, Par};
+use std::sync::Arc;
 
 /// Influences among the free-surface nodes and sources: they depend only on the grid, which stays
 /// put, so they are computed once.
@@ -47,6 +48,75 @@ pub struct FreeSurfaceBlock {
     pub sources: Vec<Vec2>,
     /// Node positions.
     pub nodes: Vec<Vec2>,
+    /// The factorised part of the problem that stays put with the grid (None without nodes
+    /// that stay put, or if that part is singular: the whole matrix is then factorised).
+    pub fixed: Option<Arc<FixedPart>>,
+}
+
+/// The rows and columns of the free-surface nodes that never move (the nodes that do not follow
+/// the waterline and keep their laid-out source height), with the constant C and the zero-sum
+/// row: with them ordered last, the influence matrix is
+///
+/// ```text
+/// [ A_cc  A_cf ]   c: the body panels and the moving free-surface nodes (they change every step)
+/// [ A_fc  F    ]   f: the fixed nodes and C, F = [[G_ff, 1], [1^T, 0]] (the same at every step)
+/// ```
+///
+/// F is inverted once; a step then factorises only the Schur complement
+/// `A_cc - A_cf F^-1 A_fc` (order c, about a quarter of the unknowns at the paper's grid).
+#[derive(Debug)]
+pub struct FixedPart {
+    /// Free-surface indices of the moving nodes, ascending.
+    moving: Vec<usize>,
+    /// Free-surface indices of the fixed nodes, ascending.
+    fixed: Vec<usize>,
+    /// F factorised (fixed nodes, then C).
+    lu: Lu,
+}
+
+impl FixedPart {
+    /// The moving set of `fs`: the nodes that follow the waterline and those not at their rest
+    /// position or source height. A function of the grid alone, so that a run and its restored
+    /// copy use the same partition.
+    fn moving_set(fs: &FreeSurfaceGrid) -> Vec<usize> {
+        (0..fs.len())
+            .filter(|&k| {
+                fs.weight[k] > 0.0 || fs.y[k] != fs.rest[k] || fs.height[k] != fs.rest_height[k]
+            })
+            .collect()
+    }
+
+    /// F of `g` (the block's G) for the complement of `moving`, inverted; None if no node stays
+    /// put or F is numerically singular.
+    fn new(g: &Mat<Real>, moving: Vec<usize>) -> Option<Self> {
+        let nf = g.nrows();
+        let mut is_moving = vec![false; nf];
+        for &k in &moving {
+            is_moving[k] = true;
+        }
+        let fixed: Vec<usize> = (0..nf).filter(|&k| !is_moving[k]).collect();
+        let m = fixed.len();
+        if m == 0 {
+            return None;
+        }
+        let f = Mat::<Real>::from_fn(m + 1, m + 1, |i, j| match (i < m, j < m) {
+            (true, true) => g[(fixed[i], fixed[j])],
+            (false, false) => 0.0,
+            _ => 1.0,
+        });
+        let lu = Lu::new(f);
+        let mut probe = Mat::<Real>::from_fn(m + 1, 1, |i, _| 1.0 + i as Real);
+        lu.solve_in_place(probe.as_mut());
+        if probe.col_as_slice(0).iter().any(|v| !v.is_finite()) {
+            return None;
+        }
+        Some(Self { moving, fixed, lu })
+    }
+
+    /// Number of moving free-surface nodes.
+    pub fn moving_len(&self) -> usize {
+        self.moving.len()
+    }
 }
 
 impl FreeSurfaceBlock {
@@ -67,6 +137,7 @@ impl FreeSurfaceBlock {
             .filter(|&k| fs.y[k] != self.nodes[k].x || fs.height[k] != self.sources[k].y)
             .collect();
         if moved.is_empty() {
+            self.refresh_fixed(fs);
             return;
         }
         for &k in &moved {
@@ -96,6 +167,7 @@ impl FreeSurfaceBlock {
             );
             self.gz.col_as_slice_mut(k).copy_from_slice(&gz);
         }
+        self.refresh_fixed(fs);
     }
 
     /// Compute the block of a grid.
@@ -122,12 +194,23 @@ impl FreeSurfaceBlock {
                 gz.col_as_slice_mut(m),
             );
         }
+        let fixed = FixedPart::new(&g, FixedPart::moving_set(fs)).map(Arc::new);
         Self {
             g,
             gz,
             sources,
             nodes,
+            fixed,
         }
+    }
+
+    /// Keep the fixed part if the grid's moving set is the one it was built for, else rebuild it.
+    fn refresh_fixed(&mut self, fs: &FreeSurfaceGrid) {
+        let moving = FixedPart::moving_set(fs);
+        if self.fixed.as_ref().is_some_and(|f| f.moving == moving) {
+            return;
+        }
+        self.fixed = FixedPart::new(&self.g, moving).map(Arc::new);
     }
 }
 
@@ -137,11 +220,28 @@ pub struct Bvp {
     nb: usize,
     nf: usize,
     nc: usize,
-    lu: Lu,
+    factors: Factors,
     /// phi at the body midpoints from the strengths (nb x (nb + nf)).
     body_phi: Mat<Real>,
     /// dphi/dz at the free-surface nodes from the body strengths (nf x nb).
     dz_body: Mat<Real>,
+}
+
+/// How the influence matrix is factorised.
+#[derive(Debug, Clone)]
+enum Factors {
+    /// The whole matrix (unbounded fluid, or no free-surface node stays put).
+    Whole(Lu),
+    /// The Schur complement on the changing unknowns ([`FixedPart`]).
+    Schur {
+        fixed: Arc<FixedPart>,
+        /// A_cf.
+        a_cf: Mat<Real>,
+        /// F^-1 A_fc.
+        w: Mat<Real>,
+        /// A_cc - A_cf F^-1 A_fc.
+        schur: Lu,
+    },
 }
 
 /// An assembled, not yet factorised system.
@@ -150,10 +250,65 @@ pub struct Assembly {
     nb: usize,
     nf: usize,
     nc: usize,
-    /// The influence matrix.
-    pub matrix: Mat<Real>,
+    blocks: Blocks,
     body_phi: Mat<Real>,
     dz_body: Mat<Real>,
+}
+
+#[derive(Debug, Clone)]
+enum Blocks {
+    Whole(Mat<Real>),
+    Partitioned {
+        fixed: Arc<FixedPart>,
+        a_cc: Mat<Real>,
+        a_cf: Mat<Real>,
+        a_fc: Mat<Real>,
+    },
+}
+
+impl Assembly {
+    /// The whole influence matrix in the order of the module's equations (body, free surface,
+    /// zero sum; unknowns sigma, q, C), also when it was assembled in blocks; `block` is the one
+    /// it was assembled with.
+    pub fn matrix(&self, block: &FreeSurfaceBlock) -> Mat<Real> {
+        match &self.blocks {
+            Blocks::Whole(a) => a.clone(),
+            Blocks::Partitioned {
+                fixed,
+                a_cc,
+                a_cf,
+                a_fc,
+            } => {
+                let (nb, nf) = (self.nb, self.nf);
+                let n = nb + nf + 1;
+                let m = fixed.fixed.len();
+                let c_of = |i: usize| if i < nb { i } else { nb + fixed.moving[i - nb] };
+                let f_of = |i: usize| if i < m { nb + fixed.fixed[i] } else { n - 1 };
+                let mut a = Mat::<Real>::zeros(n, n);
+                for j in 0..a_cc.ncols() {
+                    for i in 0..a_cc.nrows() {
+                        a[(c_of(i), c_of(j))] = a_cc[(i, j)];
+                    }
+                    for i in 0..a_fc.nrows() {
+                        a[(f_of(i), c_of(j))] = a_fc[(i, j)];
+                    }
+                }
+                for j in 0..=m {
+                    for i in 0..a_cf.nrows() {
+                        a[(c_of(i), f_of(j))] = a_cf[(i, j)];
+                    }
+                    for i in 0..=m {
+                        a[(f_of(i), f_of(j))] = match (i < m, j < m) {
+                            (true, true) => block.g[(fixed.fixed[i], fixed.fixed[j])],
+                            (false, false) => 0.0,
+                            _ => 1.0,
+                        };
+                    }
+                }
+                a
+            }
+        }
+    }
 }
 
 /// The solution of one problem.
@@ -182,19 +337,45 @@ impl Bvp {
 
     /// Factorise an assembled system.
     pub fn factorise(asm: Assembly) -> Self {
-        let lu = Lu::new(asm.matrix);
+        let factors = match asm.blocks {
+            Blocks::Whole(a) => Factors::Whole(Lu::new(a)),
+            Blocks::Partitioned {
+                fixed,
+                mut a_cc,
+                a_cf,
+                a_fc,
+            } => {
+                let mut w = a_fc;
+                fixed.lu.solve_in_place(w.as_mut());
+                matmul(
+                    a_cc.as_mut(),
+                    Accum::Add,
+                    a_cf.as_ref(),
+                    w.as_ref(),
+                    -1.0,
+                    Par::Seq,
+                );
+                Factors::Schur {
+                    fixed,
+                    a_cf,
+                    w,
+                    schur: Lu::new(a_cc),
+                }
+            }
+        };
         Self {
             nb: asm.nb,
             nf: asm.nf,
             nc: asm.nc,
-            lu,
+            factors,
             body_phi: asm.body_phi,
             dz_body: asm.dz_body,
         }
     }
 
     /// Assemble the influence matrix and the evaluation operators. The matrices are column-major
-    /// and are filled column by column; the free-surface block is copied from `block`.
+    /// and are filled column by column; the free-surface block is taken from `block`: with its
+    /// [`FixedPart`] only the rows and columns of the changing unknowns are assembled.
     pub fn assemble(
         wetted: &WettedSurface,
         fs: &FreeSurfaceGrid,
@@ -204,7 +385,26 @@ impl Bvp {
         let nf = fs.len();
         let nc = usize::from(nf > 0);
         let n = nb + nf + nc;
-        let mut a = Mat::<Real>::zeros(n, n);
+        let fixed = block.fixed.as_ref().filter(|_| nf > 0);
+        // Row r of the whole system goes to (changing set?, row within its set).
+        let mut place: Vec<(bool, usize)> = (0..n).map(|i| (true, i)).collect();
+        let (ncs, nfs) = match fixed {
+            Some(f) => {
+                for (k, &i) in f.moving.iter().enumerate() {
+                    place[nb + i] = (true, nb + k);
+                }
+                for (k, &i) in f.fixed.iter().enumerate() {
+                    place[nb + i] = (false, k);
+                }
+                place[n - 1] = (false, f.fixed.len());
+                (nb + f.moving.len(), f.fixed.len() + 1)
+            }
+            None => (n, 0),
+        };
+        // Changing-set columns: [A_cc; A_fc]; fixed-set columns: A_cf (their F is in `fixed`).
+        let mut a_cc = Mat::<Real>::zeros(ncs, ncs);
+        let mut a_fc = Mat::<Real>::zeros(nfs, ncs);
+        let mut a_cf = Mat::<Real>::zeros(ncs, nfs);
         let mut body_phi = Mat::<Real>::zeros(nb, nb + nf);
         let mut dz_body = Mat::<Real>::zeros(nf, nb);
         let panels = &wetted.panels;
@@ -212,13 +412,23 @@ impl Bvp {
         let bz: Vec<Real> = panels.iter().map(|p| p.mid.y).collect();
         let fx: Vec<Real> = block.nodes.iter().map(|p| p.x).collect();
         let fz: Vec<Real> = block.nodes.iter().map(|p| p.y).collect();
+        // Free-surface and zero-sum rows of one column, scattered to the two sets.
+        let scatter = |rows: &[Real], cc: &mut [Real], fc: &mut [Real]| {
+            for (r, v) in rows.iter().enumerate() {
+                match place[nb + r] {
+                    (true, i) => cc[i] = *v,
+                    (false, i) => fc[i] = *v,
+                }
+            }
+        };
         {
             let mut scratch = Scratch::default();
             let (mut s, mut gx, mut gz) = (vec![0.0; nb], vec![0.0; nb], vec![0.0; nb]);
             let mut fgx = vec![0.0; nf];
+            let mut rows = vec![0.0; nf + nc];
             for (j, pj) in panels.iter().enumerate() {
                 let qj = PanelQuadrature::new(pj);
-                let col = a.col_as_slice_mut(j);
+                let col = a_cc.col_as_slice_mut(j);
                 let phi_col = body_phi.col_as_slice_mut(j);
                 qj.single_layer_many(
                     pj,
@@ -239,47 +449,74 @@ impl Bvp {
                         col[i] = Vec2::new(gx[i], gz[i]).dot(&pi.n);
                     }
                 }
-                let (fs_rows, rest) = col[nb..].split_at_mut(nf);
+                if nf == 0 {
+                    continue;
+                }
                 qj.single_layer_many(
                     pj,
                     &fx,
                     &fz,
                     None,
-                    fs_rows,
+                    &mut rows[..nf],
                     &mut fgx,
                     dz_body.col_as_slice_mut(j),
                     &mut scratch,
                 );
-                if nc == 1 {
-                    rest[0] = pj.length;
-                }
+                rows[nf] = pj.length;
+                scatter(&rows, a_cc.col_as_slice_mut(j), a_fc.col_as_slice_mut(j));
             }
             for (m, y) in block.sources.iter().enumerate() {
-                let col = a.col_as_slice_mut(nb + m);
+                let (changing, jm) = place[nb + m];
+                let col = if changing {
+                    a_cc.col_as_slice_mut(jm)
+                } else {
+                    a_cf.col_as_slice_mut(jm)
+                };
                 let phi_col = body_phi.col_as_slice_mut(nb + m);
                 point_sources(*y, &bx, &bz, phi_col, &mut gx, &mut gz);
                 for (i, pi) in panels.iter().enumerate() {
                     col[i] = Vec2::new(gx[i], gz[i]).dot(&pi.n);
                 }
-                col[nb..nb + nf].copy_from_slice(block.g.col_as_slice(m));
-                if nc == 1 {
-                    col[nb + nf] = 1.0;
+                let gm = block.g.col_as_slice(m);
+                if changing {
+                    rows[..nf].copy_from_slice(gm);
+                    rows[nf] = 1.0;
+                    scatter(&rows, a_cc.col_as_slice_mut(jm), a_fc.col_as_slice_mut(jm));
+                } else if let Some(f) = fixed {
+                    for (k, &i) in f.moving.iter().enumerate() {
+                        col[nb + k] = gm[i];
+                    }
                 }
             }
         }
         if nc == 1 {
-            a.col_as_slice_mut(nb + nf)[nb..nb + nf].fill(1.0);
+            // The column of C: one on the free-surface rows.
+            match fixed {
+                Some(f) => a_cf.col_as_slice_mut(f.fixed.len())[nb..].fill(1.0),
+                None => a_cc.col_as_slice_mut(n - 1)[nb..n - 1].fill(1.0),
+            }
         }
-        if (0..n).any(|j| a.col_as_slice(j).iter().any(|v| !v.is_finite())) {
+        let finite =
+            |a: &Mat<Real>| (0..a.ncols()).all(|j| a.col_as_slice(j).iter().all(|v| v.is_finite()));
+        if !(finite(&a_cc) && finite(&a_cf) && finite(&a_fc)) {
             return Err(Error::numerical(
                 "an influence coefficient is not finite: a free-surface node or source touches the body",
             ));
         }
+        let blocks = match fixed {
+            Some(f) => Blocks::Partitioned {
+                fixed: f.clone(),
+                a_cc,
+                a_cf,
+                a_fc,
+            },
+            None => Blocks::Whole(a_cc),
+        };
         Ok(Assembly {
             nb,
             nf,
             nc,
-            matrix: a,
+            blocks,
             body_phi,
             dz_body,
         })
@@ -298,23 +535,85 @@ impl Bvp {
         dirichlet: &[Option<&[Real]>],
     ) -> Result<Vec<Solution>> {
         let ncol = neumann.len();
-        let n = self.nb + self.nf + self.nc;
-        let mut rhs = Mat::<Real>::zeros(n, ncol);
-        for (c, col) in neumann.iter().enumerate() {
-            for (j, v) in col.iter().enumerate() {
-                rhs[(j, c)] = *v;
+        let (nb, nf) = (self.nb, self.nf);
+        let n = nb + nf + self.nc;
+        // The strengths and C in the order of the unknowns (sigma, q, C).
+        let mut x = Mat::<Real>::zeros(n, ncol);
+        match &self.factors {
+            Factors::Whole(lu) => {
+                for (c, col) in neumann.iter().enumerate() {
+                    x.col_as_slice_mut(c)[..nb].copy_from_slice(col);
+                }
+                for (c, d) in dirichlet.iter().enumerate() {
+                    if let Some(d) = d {
+                        x.col_as_slice_mut(c)[nb..nb + nf].copy_from_slice(d);
+                    }
+                }
+                lu.solve_in_place(x.as_mut());
             }
-        }
-        for (c, d) in dirichlet.iter().enumerate() {
-            if let Some(d) = d {
-                for (k, v) in d.iter().enumerate() {
-                    rhs[(self.nb + k, c)] = *v;
+            Factors::Schur {
+                fixed,
+                a_cf,
+                w,
+                schur,
+            } => {
+                // y = F^-1 r_f; (A_cc - A_cf F^-1 A_fc) x_c = r_c - A_cf y; x_f = y - F^-1 A_fc x_c.
+                let (mv, fx) = (&fixed.moving, &fixed.fixed);
+                let mut rc = Mat::<Real>::zeros(nb + mv.len(), ncol);
+                let mut rf = Mat::<Real>::zeros(fx.len() + 1, ncol);
+                for (c, col) in neumann.iter().enumerate() {
+                    rc.col_as_slice_mut(c)[..nb].copy_from_slice(col);
+                }
+                for (c, d) in dirichlet.iter().enumerate() {
+                    if let Some(d) = d {
+                        let rcc = rc.col_as_slice_mut(c);
+                        for (k, &i) in mv.iter().enumerate() {
+                            rcc[nb + k] = d[i];
+                        }
+                        let rfc = rf.col_as_slice_mut(c);
+                        for (k, &i) in fx.iter().enumerate() {
+                            rfc[k] = d[i];
+                        }
+                    }
+                }
+                let mut y = rf;
+                // Without free-surface data (the psi_i, the body part of phi_t^M) y is zero.
+                if dirichlet.iter().any(Option::is_some) {
+                    fixed.lu.solve_in_place(y.as_mut());
+                    matmul(
+                        rc.as_mut(),
+                        Accum::Add,
+                        a_cf.as_ref(),
+                        y.as_ref(),
+                        -1.0,
+                        Par::Seq,
+                    );
+                }
+                schur.solve_in_place(rc.as_mut());
+                matmul(
+                    y.as_mut(),
+                    Accum::Add,
+                    w.as_ref(),
+                    rc.as_ref(),
+                    -1.0,
+                    Par::Seq,
+                );
+                for c in 0..ncol {
+                    let (xc, rcc, yc) =
+                        (x.col_as_slice_mut(c), rc.col_as_slice(c), y.col_as_slice(c));
+                    xc[..nb].copy_from_slice(&rcc[..nb]);
+                    for (k, &i) in mv.iter().enumerate() {
+                        xc[nb + i] = rcc[nb + k];
+                    }
+                    for (k, &i) in fx.iter().enumerate() {
+                        xc[nb + i] = yc[k];
+                    }
+                    xc[n - 1] = yc[fx.len()];
                 }
             }
         }
-        self.lu.solve_in_place(rhs.as_mut());
-        let strengths = rhs.get(0..self.nb + self.nf, ..);
-        let mut phi = Mat::<Real>::zeros(self.nb, ncol);
+        let strengths = x.get(0..nb + nf, ..);
+        let mut phi = Mat::<Real>::zeros(nb, ncol);
         matmul(
             phi.as_mut(),
             Accum::Replace,
@@ -325,10 +624,10 @@ impl Bvp {
         );
         let mut out = Vec::with_capacity(ncol);
         for c in 0..ncol {
-            let constant = if self.nc == 1 { rhs[(n - 1, c)] } else { 0.0 };
-            let body: Vec<Real> = (0..self.nb).map(|i| phi[(i, c)] + constant).collect();
-            let sigma: Vec<Real> = (0..self.nb).map(|i| rhs[(i, c)]).collect();
-            let sources: Vec<Real> = (0..self.nf).map(|k| rhs[(self.nb + k, c)]).collect();
+            let constant = if self.nc == 1 { x[(n - 1, c)] } else { 0.0 };
+            let body: Vec<Real> = (0..nb).map(|i| phi[(i, c)] + constant).collect();
+            let sigma: Vec<Real> = x.col_as_slice(c)[..nb].to_vec();
+            let sources: Vec<Real> = x.col_as_slice(c)[nb..nb + nf].to_vec();
             if body
                 .iter()
                 .chain(&sigma)

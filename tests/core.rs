@@ -243,10 +243,15 @@ fn offsets_box_matches_the_built_in_box() {
     let mut b = Simulation::new(d).unwrap();
     a.step_to(3.0).unwrap();
     b.step_to(3.0).unwrap();
+    // Round-off relative to the largest force: sway and roll are zero by symmetry and come out
+    // at 1e-10..2e-9 N/m (about 1e-14 of the heave force), differently for the two contours.
+    let scale = (0..3)
+        .map(|i| a.outputs().force_total[i].abs())
+        .fold(1.0, f64::max);
     for i in 0..3 {
         let (fa, fb) = (a.outputs().force_total[i], b.outputs().force_total[i]);
         assert!(
-            (fa - fb).abs() <= 1e-9 * fa.abs().max(1.0),
+            (fa - fb).abs() <= 1e-9 * fa.abs().max(1e-5 * scale),
             "dof {i}: {fa} vs {fb}"
         );
     }
