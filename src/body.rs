@@ -108,6 +108,29 @@ pub fn tangential_derivatives(w: &WettedSurface, v: &[Real]) -> (Vec<Real>, Vec<
     let n = w.len();
     let mut d1 = vec![0.0; n];
     let mut d2 = vec![0.0; n];
+    for st in w.stencils.get_or_init(|| stencils(w)) {
+        let idx = &st.idx[..st.len];
+        d1[st.panel] = idx.iter().zip(&st.w1).map(|(&j, c)| c * v[j]).sum();
+        d2[st.panel] = idx.iter().zip(&st.w2).map(|(&j, c)| c * v[j]).sum();
+    }
+    (d1, d2)
+}
+
+/// The finite-difference stencil of one panel: its neighbours and their weights for the first
+/// and second derivatives along the arclength.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Stencil {
+    panel: usize,
+    len: usize,
+    idx: [usize; 5],
+    w1: [Real; 5],
+    w2: [Real; 5],
+}
+
+/// The stencils of [`tangential_derivatives`] on `w` (none on pieces of fewer than three panels).
+fn stencils(w: &WettedSurface) -> Vec<Stencil> {
+    let n = w.len();
+    let mut out = Vec::with_capacity(n);
     let closed_single = w.closed && w.pieces.len() == 1;
     let per: Real = if closed_single {
         w.panels.iter().map(|p| p.length).sum()
@@ -146,11 +169,20 @@ pub fn tangential_derivatives(w: &WettedSurface, v: &[Real]) -> (Vec<Real>, Vec<
                 (start..start + m).map(|j| (j, w.panels[j].s)).unzip()
             };
             let (w1, w2) = fd_weights(x0, &xs);
-            d1[i] = idx.iter().zip(&w1).map(|(&j, c)| c * v[j]).sum();
-            d2[i] = idx.iter().zip(&w2).map(|(&j, c)| c * v[j]).sum();
+            let mut st = Stencil {
+                panel: i,
+                len: m,
+                idx: [0; 5],
+                w1: [0.0; 5],
+                w2: [0.0; 5],
+            };
+            st.idx[..m].copy_from_slice(&idx);
+            st.w1[..m].copy_from_slice(&w1);
+            st.w2[..m].copy_from_slice(&w2);
+            out.push(st);
         }
     }
-    (d1, d2)
+    out
 }
 
 /// First and second derivatives of nodal values `v` along a line of ascending, distinct

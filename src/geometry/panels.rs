@@ -109,7 +109,7 @@ impl Panel {
 }
 
 /// The wetted surface at one instant.
-#[derive(Debug, Clone, PartialEq)]
+#[derive(Debug, Clone)]
 pub struct WettedSurface {
     /// Panels in contour order.
     pub panels: Vec<Panel>,
@@ -120,6 +120,18 @@ pub struct WettedSurface {
     /// The two waterline points (left = where the contour enters the water, right = where it
     /// leaves), earth axes, when the body pierces the free surface.
     pub waterline: Option<[Vec2; 2]>,
+    /// The finite-difference stencils along the contour, computed on first use.
+    pub(crate) stencils: std::sync::OnceLock<Vec<crate::body::Stencil>>,
+}
+
+/// Equal panels, pieces and waterline (the stencils follow from them).
+impl PartialEq for WettedSurface {
+    fn eq(&self, o: &Self) -> bool {
+        self.panels == o.panels
+            && self.closed == o.closed
+            && self.pieces == o.pieces
+            && self.waterline == o.waterline
+    }
 }
 
 /// How many panels each smooth piece gets; fixed at the start of a run.
@@ -418,6 +430,7 @@ impl WettedSurface {
             closed,
             pieces: ranges,
             waterline,
+            stencils: Default::default(),
         })
     }
 
@@ -462,6 +475,7 @@ impl WettedSurface {
             closed,
             pieces: ranges,
             waterline,
+            stencils: Default::default(),
         })
     }
 
