@@ -20,6 +20,7 @@ pub mod green;
 pub mod implicit;
 pub mod math;
 pub mod motion;
+pub mod multipole;
 pub mod plot;
 pub mod report;
 pub mod sim;
