@@ -19,7 +19,10 @@
 //!
 //! phi, the memory part of phi_t and the three unit-acceleration potentials psi_i are all
 //! problems of this form with the same matrix: it is factorised once per geometry (faer partial
-//! pivoting LU) and every right-hand side is a back-substitution.
+//! pivoting LU) and every right-hand side is a back-substitution. With a free surface the part
+//! that never changes is factorised once and a geometry factorises only a Schur complement
+//! ([`FixedPart`]); the far free-surface nodes see the body through a multipole expansion
+//! ([`crate::multipole`]).
 //!
 //! All dense linear algebra here runs on the calling thread (`Par::Seq`): at these sizes (a few
 //! hundred unknowns) faer's thread pool costs more than it saves, and on a shared machine it
@@ -29,6 +32,7 @@ use crate::error::{Error, Result};
 use crate::geometry::{FreeSurfaceGrid, WettedSurface};
 use crate::green::{PanelQuadrature, Scratch, influence, point_sources, self_normal_derivative};
 use crate::math::{Real, Vec2};
+use crate::multipole::Expansion;
 use faer::dyn_stack::{MemBuffer, MemStack};
 use faer::linalg::lu::partial_pivoting::{factor, solve};
 use faer::linalg::matmul::matmul;
@@ -51,6 +55,8 @@ pub struct FreeSurfaceBlock {
     /// The factorised part of the problem that stays put with the grid (None without nodes
     /// that stay put, or if that part is singular: the whole matrix is then factorised).
     pub fixed: Option<Arc<FixedPart>>,
+    /// The core of the multipole expansion ([`FreeSurfaceBlock::set_core`]).
+    core: Option<Expansion>,
 }
 
 /// The rows and columns of the free-surface nodes that never move (the nodes that do not follow
@@ -62,16 +68,116 @@ pub struct FreeSurfaceBlock {
 /// [ A_fc  F    ]   f: the fixed nodes and C, F = [[G_ff, 1], [1^T, 0]] (the same at every step)
 /// ```
 ///
-/// F is inverted once; a step then factorises only the Schur complement
-/// `A_cc - A_cf F^-1 A_fc` (order c, about a quarter of the unknowns at the paper's grid).
+/// F is factorised once; a step then factorises only the Schur complement
+/// `A_cc - A_cf F^-1 A_fc` (order c: 165 of the 380 unknowns at the paper's grid, with the far
+/// field of [`FarField`]).
 #[derive(Debug)]
 pub struct FixedPart {
-    /// Free-surface indices of the moving nodes, ascending.
+    /// The grid's moving set it was built for ([`FixedPart::moving_set`]).
+    key: Vec<usize>,
+    /// Free-surface indices of the changing nodes (the moving set, and with a far field the
+    /// nodes too near to be expanded), ascending.
     moving: Vec<usize>,
     /// Free-surface indices of the fixed nodes, ascending.
     fixed: Vec<usize>,
     /// F factorised (fixed nodes, then C).
     lu: Lu,
+    /// The expansion of the changing sources at the far fixed nodes, if there is a core.
+    far: Option<FarField>,
+}
+
+/// With a core ([`FreeSurfaceBlock::set_core`]) the fixed set holds only the nodes at least
+/// [`crate::multipole::FAR_RATIO`] core radii from its centre (the nearer ones join the changing
+/// set), and they see the changing sources that move (the body panels, the sources of the nodes
+/// that follow the waterline; all within the core) through the multipole expansion: those
+/// columns of `A_fc` are `Y Z`, with `Y = [e_C | U]` fixed (e_C the flux row, U the outer
+/// functions at the fixed nodes) and `Z` the flux row and the sources' moments (per step). So
+/// `F^-1 A_fc = (F^-1 Y) Z` with F^-1 Y computed once: a step needs one product instead of
+/// triangular solves with every changing column, and evaluates the panel integrals at the
+/// changing nodes only. The changing columns of the near nodes that stay put do not change:
+/// their part of F^-1 A_fc is computed once too.
+#[derive(Debug)]
+struct FarField {
+    exp: Expansion,
+    /// Positions in the moving list of the nodes whose sources move (their columns are expanded
+    /// through Z, after the body panels').
+    expanded: Vec<usize>,
+    /// For each position in the moving list, its column in Z (None for the still ones).
+    zcol: Vec<Option<usize>>,
+    /// Changing-set columns of the near nodes that stay put, and their F^-1 A_fc.
+    still: Vec<usize>,
+    still_w: Mat<Real>,
+    /// F^-1 Y ((fixed + 1) x (1 + terms)).
+    x: Mat<Real>,
+    /// psi_a at the fixed nodes (fixed x terms).
+    psi: Mat<Real>,
+    /// d psi_a / dz at the fixed nodes (fixed x terms).
+    psi_z: Mat<Real>,
+}
+
+impl FarField {
+    fn new(
+        exp: Expansion,
+        g: &Mat<Real>,
+        key: &[usize],
+        moving: &[usize],
+        fixed: &[usize],
+        nodes: &[Vec2],
+        lu: &Lu,
+    ) -> Self {
+        let m = fixed.len();
+        let t = Expansion::TERMS;
+        let mut psi = Mat::<Real>::zeros(m, t);
+        let mut psi_z = Mat::<Real>::zeros(m, t);
+        let (mut a, mut b) = (vec![0.0; t], vec![0.0; t]);
+        for (r, &i) in fixed.iter().enumerate() {
+            exp.outer(nodes[i], &mut a, &mut b);
+            for c in 0..t {
+                psi[(r, c)] = a[c];
+                psi_z[(r, c)] = b[c];
+            }
+        }
+        let mut x = Mat::<Real>::zeros(m + 1, 1 + t);
+        x[(m, 0)] = 1.0;
+        for r in 0..m {
+            for c in 0..t {
+                x[(r, 1 + c)] = psi[(r, c)];
+            }
+        }
+        lu.solve_in_place(x.as_mut());
+        // Column positions within the moving part of the changing set (offset by the body
+        // panels when used).
+        let (mut expanded, mut still) = (Vec::new(), Vec::new());
+        for (k, i) in moving.iter().enumerate() {
+            if key.binary_search(i).is_ok() {
+                expanded.push(k);
+            } else {
+                still.push(k);
+            }
+        }
+        let mut zcol = vec![None; moving.len()];
+        for (c, &k) in expanded.iter().enumerate() {
+            zcol[k] = Some(c);
+        }
+        let mut still_w = Mat::<Real>::from_fn(m + 1, still.len(), |r, c| {
+            if r < m {
+                g[(fixed[r], moving[still[c]])]
+            } else {
+                1.0
+            }
+        });
+        lu.solve_in_place(still_w.as_mut());
+        Self {
+            exp,
+            expanded,
+            zcol,
+            still,
+            still_w,
+            x,
+            psi,
+            psi_z,
+        }
+    }
 }
 
 impl FixedPart {
@@ -86,14 +192,30 @@ impl FixedPart {
             .collect()
     }
 
-    /// F of `g` (the block's G) for the complement of `moving`, inverted; None if no node stays
-    /// put or F is numerically singular.
-    fn new(g: &Mat<Real>, moving: Vec<usize>) -> Option<Self> {
+    /// F of `g` (the block's G, nodes at `nodes`) for the complement of `moving`, factorised,
+    /// with the far field of `core`; None if no node stays put or F is numerically singular.
+    fn new(
+        g: &Mat<Real>,
+        nodes: &[Vec2],
+        key: Vec<usize>,
+        core: Option<&Expansion>,
+    ) -> Option<Self> {
         let nf = g.nrows();
         let mut is_moving = vec![false; nf];
-        for &k in &moving {
+        for &k in &key {
             is_moving[k] = true;
         }
+        // With a far field the nodes too near to be expanded join the changing set (split off
+        // from F, their rows would make F^-1 A_fc a difference of large terms: F is a smoothing
+        // operator and the rows of a near node alone are not smooth).
+        if let Some(e) = core {
+            for k in 0..nf {
+                if !e.is_far(nodes[k]) {
+                    is_moving[k] = true;
+                }
+            }
+        }
+        let moving: Vec<usize> = (0..nf).filter(|&k| is_moving[k]).collect();
         let fixed: Vec<usize> = (0..nf).filter(|&k| !is_moving[k]).collect();
         let m = fixed.len();
         if m == 0 {
@@ -110,7 +232,14 @@ impl FixedPart {
         if probe.col_as_slice(0).iter().any(|v| !v.is_finite()) {
             return None;
         }
-        Some(Self { moving, fixed, lu })
+        let far = core.map(|e| FarField::new(e.clone(), g, &key, &moving, &fixed, nodes, &lu));
+        Some(Self {
+            key,
+            moving,
+            fixed,
+            lu,
+            far,
+        })
     }
 
     /// Number of moving free-surface nodes.
@@ -194,23 +323,36 @@ impl FreeSurfaceBlock {
                 gz.col_as_slice_mut(m),
             );
         }
-        let fixed = FixedPart::new(&g, FixedPart::moving_set(fs)).map(Arc::new);
+        let fixed = FixedPart::new(&g, &nodes, FixedPart::moving_set(fs), None).map(Arc::new);
         Self {
             g,
             gz,
             sources,
             nodes,
             fixed,
+            core: None,
+        }
+    }
+
+    /// Carry the influence of everything within `radius` of `centre` to the fixed nodes at
+    /// least twice as far through the multipole expansion ([`crate::multipole`]). A step whose
+    /// body or moving sources leave the core is assembled without it.
+    pub fn set_core(&mut self, centre: Vec2, radius: Real) {
+        self.core = Some(Expansion { centre, radius });
+        let key = self.fixed.as_ref().map(|f| f.key.clone());
+        if let Some(moving) = key {
+            self.fixed =
+                FixedPart::new(&self.g, &self.nodes, moving, self.core.as_ref()).map(Arc::new);
         }
     }
 
     /// Keep the fixed part if the grid's moving set is the one it was built for, else rebuild it.
     fn refresh_fixed(&mut self, fs: &FreeSurfaceGrid) {
         let moving = FixedPart::moving_set(fs);
-        if self.fixed.as_ref().is_some_and(|f| f.moving == moving) {
+        if self.fixed.as_ref().is_some_and(|f| f.key == moving) {
             return;
         }
-        self.fixed = FixedPart::new(&self.g, moving).map(Arc::new);
+        self.fixed = FixedPart::new(&self.g, &self.nodes, moving, self.core.as_ref()).map(Arc::new);
     }
 }
 
@@ -223,8 +365,22 @@ pub struct Bvp {
     factors: Factors,
     /// phi at the body midpoints from the strengths (nb x (nb + nf)).
     body_phi: Mat<Real>,
-    /// dphi/dz at the free-surface nodes from the body strengths (nf x nb).
-    dz_body: Mat<Real>,
+    /// dphi/dz at the free-surface nodes from the body strengths.
+    dz_body: DzBody,
+}
+
+/// dphi/dz at the free-surface nodes from the body strengths.
+#[derive(Debug, Clone)]
+enum DzBody {
+    /// nf x nb.
+    Dense(Mat<Real>),
+    /// The rows of the directly evaluated nodes (`FarField::direct`), and the panels' moments
+    /// for the far nodes (their rows are `psi_z` times the moments).
+    Split {
+        fixed: Arc<FixedPart>,
+        direct: Mat<Real>,
+        moments: Mat<Real>,
+    },
 }
 
 /// How the influence matrix is factorised.
@@ -252,7 +408,7 @@ pub struct Assembly {
     nc: usize,
     blocks: Blocks,
     body_phi: Mat<Real>,
-    dz_body: Mat<Real>,
+    dz_body: DzBody,
 }
 
 #[derive(Debug, Clone)]
@@ -262,11 +418,75 @@ enum Blocks {
         fixed: Arc<FixedPart>,
         a_cc: Mat<Real>,
         a_cf: Mat<Real>,
-        a_fc: Mat<Real>,
+        a_fc: Fc,
     },
 }
 
+/// The rows of the fixed set in the changing columns.
+#[derive(Debug, Clone)]
+enum Fc {
+    /// A_fc itself.
+    Dense(Mat<Real>),
+    /// Z of `A_fc = Y Z` ([`FarField`]).
+    Expanded(Mat<Real>),
+}
+
+impl Fc {
+    fn dense(&self, fixed: &FixedPart, block: &FreeSurfaceBlock, nb: usize) -> Mat<Real> {
+        match self {
+            Fc::Dense(a) => a.clone(),
+            Fc::Expanded(z) => {
+                let far = fixed
+                    .far
+                    .as_ref()
+                    .expect("an expanded block has a far field");
+                let m = fixed.fixed.len();
+                let mut yz = Mat::<Real>::zeros(m + 1, z.ncols());
+                matmul(
+                    yz.get_mut(0..m, ..),
+                    Accum::Replace,
+                    far.psi.as_ref(),
+                    z.get(1.., ..),
+                    1.0,
+                    Par::Seq,
+                );
+                for j in 0..z.ncols() {
+                    yz[(m, j)] = z[(0, j)];
+                }
+                let mut a = Mat::<Real>::zeros(m + 1, nb + fixed.moving.len());
+                for j in 0..nb {
+                    a.col_as_slice_mut(j).copy_from_slice(yz.col_as_slice(j));
+                }
+                for (c, &k) in far.expanded.iter().enumerate() {
+                    a.col_as_slice_mut(nb + k)
+                        .copy_from_slice(yz.col_as_slice(nb + c));
+                }
+                for &k in &far.still {
+                    let col = a.col_as_slice_mut(nb + k);
+                    for (r, &i) in fixed.fixed.iter().enumerate() {
+                        col[r] = block.g[(i, fixed.moving[k])];
+                    }
+                    col[m] = 1.0;
+                }
+                a
+            }
+        }
+    }
+}
+
 impl Assembly {
+    /// True when the fixed nodes' rows of the moving sources were assembled through the
+    /// multipole expansion.
+    pub fn expanded(&self) -> bool {
+        matches!(
+            self.blocks,
+            Blocks::Partitioned {
+                a_fc: Fc::Expanded(_),
+                ..
+            }
+        )
+    }
+
     /// The whole influence matrix in the order of the module's equations (body, free surface,
     /// zero sum; unknowns sigma, q, C), also when it was assembled in blocks; `block` is the one
     /// it was assembled with.
@@ -279,6 +499,7 @@ impl Assembly {
                 a_cf,
                 a_fc,
             } => {
+                let a_fc = &a_fc.dense(fixed, block, self.nb);
                 let (nb, nf) = (self.nb, self.nf);
                 let n = nb + nf + 1;
                 let m = fixed.fixed.len();
@@ -345,8 +566,41 @@ impl Bvp {
                 a_cf,
                 a_fc,
             } => {
-                let mut w = a_fc;
-                fixed.lu.solve_in_place(w.as_mut());
+                let w = match a_fc {
+                    Fc::Dense(mut w) => {
+                        fixed.lu.solve_in_place(w.as_mut());
+                        w
+                    }
+                    Fc::Expanded(z) => {
+                        let far = fixed
+                            .far
+                            .as_ref()
+                            .expect("an expanded block has a far field");
+                        let nb = asm.nb;
+                        let mut xz = Mat::<Real>::zeros(far.x.nrows(), z.ncols());
+                        matmul(
+                            xz.as_mut(),
+                            Accum::Replace,
+                            far.x.as_ref(),
+                            z.as_ref(),
+                            1.0,
+                            Par::Seq,
+                        );
+                        let mut w = Mat::<Real>::zeros(far.x.nrows(), nb + fixed.moving.len());
+                        for j in 0..nb {
+                            w.col_as_slice_mut(j).copy_from_slice(xz.col_as_slice(j));
+                        }
+                        for (c, &k) in far.expanded.iter().enumerate() {
+                            w.col_as_slice_mut(nb + k)
+                                .copy_from_slice(xz.col_as_slice(nb + c));
+                        }
+                        for (c, &k) in far.still.iter().enumerate() {
+                            w.col_as_slice_mut(nb + k)
+                                .copy_from_slice(far.still_w.col_as_slice(c));
+                        }
+                        w
+                    }
+                };
                 matmul(
                     a_cc.as_mut(),
                     Accum::Add,
@@ -386,6 +640,14 @@ impl Bvp {
         let nc = usize::from(nf > 0);
         let n = nb + nf + nc;
         let fixed = block.fixed.as_ref().filter(|_| nf > 0);
+        let panels = &wetted.panels;
+        // The far field, when the body and the moving sources lie within its core.
+        let far = fixed.and_then(|f| {
+            f.far.as_ref().filter(|ff| {
+                panels.iter().all(|p| ff.exp.holds_panel(p))
+                    && f.key.iter().all(|&i| ff.exp.holds(block.sources[i]))
+            })
+        });
         // Row r of the whole system goes to (changing set?, row within its set).
         let mut place: Vec<(bool, usize)> = (0..n).map(|i| (true, i)).collect();
         let (ncs, nfs) = match fixed {
@@ -401,18 +663,29 @@ impl Bvp {
             }
             None => (n, 0),
         };
-        // Changing-set columns: [A_cc; A_fc]; fixed-set columns: A_cf (their F is in `fixed`).
+        let terms = Expansion::TERMS;
+        // Changing-set columns: [A_cc; A_fc] (A_fc as Z with the far field); fixed-set columns:
+        // A_cf (their F is in `fixed`).
         let mut a_cc = Mat::<Real>::zeros(ncs, ncs);
-        let mut a_fc = Mat::<Real>::zeros(nfs, ncs);
+        let mut a_fc = match far {
+            Some(ff) => Mat::<Real>::zeros(1 + terms, nb + ff.expanded.len()),
+            None => Mat::<Real>::zeros(nfs, ncs),
+        };
         let mut a_cf = Mat::<Real>::zeros(ncs, nfs);
         let mut body_phi = Mat::<Real>::zeros(nb, nb + nf);
-        let mut dz_body = Mat::<Real>::zeros(nf, nb);
-        let panels = &wetted.panels;
+        // dphi/dz from the body at the nodes evaluated directly (all of them without far field).
+        let targets: Vec<usize> = match (far, fixed) {
+            (Some(_), Some(f)) => f.moving.clone(),
+            _ => (0..nf).collect(),
+        };
+        let nt = targets.len();
+        let mut dz_direct = Mat::<Real>::zeros(nt, nb);
         let bx: Vec<Real> = panels.iter().map(|p| p.mid.x).collect();
         let bz: Vec<Real> = panels.iter().map(|p| p.mid.y).collect();
-        let fx: Vec<Real> = block.nodes.iter().map(|p| p.x).collect();
-        let fz: Vec<Real> = block.nodes.iter().map(|p| p.y).collect();
-        // Free-surface and zero-sum rows of one column, scattered to the two sets.
+        let fx: Vec<Real> = targets.iter().map(|&i| block.nodes[i].x).collect();
+        let fz: Vec<Real> = targets.iter().map(|&i| block.nodes[i].y).collect();
+        // The free-surface and flux rows of a changing column (in the order of the free-surface
+        // nodes, then the flux row), scattered to A_cc and A_fc.
         let scatter = |rows: &[Real], cc: &mut [Real], fc: &mut [Real]| {
             for (r, v) in rows.iter().enumerate() {
                 match place[nb + r] {
@@ -424,8 +697,9 @@ impl Bvp {
         {
             let mut scratch = Scratch::default();
             let (mut s, mut gx, mut gz) = (vec![0.0; nb], vec![0.0; nb], vec![0.0; nb]);
-            let mut fgx = vec![0.0; nf];
+            let mut fgx = vec![0.0; nt];
             let mut rows = vec![0.0; nf + nc];
+            let mut trows = vec![0.0; nt];
             for (j, pj) in panels.iter().enumerate() {
                 let qj = PanelQuadrature::new(pj);
                 let col = a_cc.col_as_slice_mut(j);
@@ -457,13 +731,24 @@ impl Bvp {
                     &fx,
                     &fz,
                     None,
-                    &mut rows[..nf],
+                    &mut trows,
                     &mut fgx,
-                    dz_body.col_as_slice_mut(j),
+                    dz_direct.col_as_slice_mut(j),
                     &mut scratch,
                 );
-                rows[nf] = pj.length;
-                scatter(&rows, a_cc.col_as_slice_mut(j), a_fc.col_as_slice_mut(j));
+                match far {
+                    Some(ff) => {
+                        a_cc.col_as_slice_mut(j)[nb..].copy_from_slice(&trows);
+                        let z = a_fc.col_as_slice_mut(j);
+                        z[0] = pj.length;
+                        ff.exp.panel_moments(pj, &mut z[1..]);
+                    }
+                    None => {
+                        rows[..nf].copy_from_slice(&trows);
+                        rows[nf] = pj.length;
+                        scatter(&rows, a_cc.col_as_slice_mut(j), a_fc.col_as_slice_mut(j));
+                    }
+                }
             }
             for (m, y) in block.sources.iter().enumerate() {
                 let (changing, jm) = place[nb + m];
@@ -479,9 +764,23 @@ impl Bvp {
                 }
                 let gm = block.g.col_as_slice(m);
                 if changing {
-                    rows[..nf].copy_from_slice(gm);
-                    rows[nf] = 1.0;
-                    scatter(&rows, a_cc.col_as_slice_mut(jm), a_fc.col_as_slice_mut(jm));
+                    match (far, fixed) {
+                        (Some(ff), Some(f)) => {
+                            for (k, &i) in f.moving.iter().enumerate() {
+                                col[nb + k] = gm[i];
+                            }
+                            if let Some(c) = ff.zcol[jm - nb] {
+                                let z = a_fc.col_as_slice_mut(nb + c);
+                                z[0] = 1.0;
+                                ff.exp.add_inner(*y, 1.0, &mut z[1..]);
+                            }
+                        }
+                        _ => {
+                            rows[..nf].copy_from_slice(gm);
+                            rows[nf] = 1.0;
+                            scatter(&rows, a_cc.col_as_slice_mut(jm), a_fc.col_as_slice_mut(jm));
+                        }
+                    }
                 } else if let Some(f) = fixed {
                     for (k, &i) in f.moving.iter().enumerate() {
                         col[nb + k] = gm[i];
@@ -503,12 +802,27 @@ impl Bvp {
                 "an influence coefficient is not finite: a free-surface node or source touches the body",
             ));
         }
+        let dz_body = match (far, fixed) {
+            (Some(_), Some(f)) => {
+                let moments = a_fc.get(1.., 0..nb).to_owned();
+                DzBody::Split {
+                    fixed: f.clone(),
+                    direct: dz_direct,
+                    moments,
+                }
+            }
+            _ => DzBody::Dense(dz_direct),
+        };
         let blocks = match fixed {
             Some(f) => Blocks::Partitioned {
                 fixed: f.clone(),
                 a_cc,
                 a_cf,
-                a_fc,
+                a_fc: if far.is_some() {
+                    Fc::Expanded(a_fc)
+                } else {
+                    Fc::Dense(a_fc)
+                },
             },
             None => Blocks::Whole(a_cc),
         };
@@ -520,6 +834,61 @@ impl Bvp {
             body_phi,
             dz_body,
         })
+    }
+
+    /// `dz_body` times the body strengths `sigma` (nb x k), into `out` (nf x k).
+    fn dz_body_times(&self, sigma: MatRef<'_, Real>, mut out: MatMut<'_, Real>) {
+        match &self.dz_body {
+            DzBody::Dense(d) => {
+                matmul(out, Accum::Replace, d.as_ref(), sigma, 1.0, Par::Seq);
+            }
+            DzBody::Split {
+                fixed,
+                direct,
+                moments,
+            } => {
+                let far = fixed
+                    .far
+                    .as_ref()
+                    .expect("a split operator has a far field");
+                let k = sigma.ncols();
+                let mut d = Mat::<Real>::zeros(direct.nrows(), k);
+                matmul(
+                    d.as_mut(),
+                    Accum::Replace,
+                    direct.as_ref(),
+                    sigma,
+                    1.0,
+                    Par::Seq,
+                );
+                let mut mom = Mat::<Real>::zeros(moments.nrows(), k);
+                matmul(
+                    mom.as_mut(),
+                    Accum::Replace,
+                    moments.as_ref(),
+                    sigma,
+                    1.0,
+                    Par::Seq,
+                );
+                let mut f = Mat::<Real>::zeros(fixed.fixed.len(), k);
+                matmul(
+                    f.as_mut(),
+                    Accum::Replace,
+                    far.psi_z.as_ref(),
+                    mom.as_ref(),
+                    1.0,
+                    Par::Seq,
+                );
+                for c in 0..k {
+                    for (r, &i) in fixed.moving.iter().enumerate() {
+                        out[(i, c)] = d[(r, c)];
+                    }
+                    for (r, &i) in fixed.fixed.iter().enumerate() {
+                        out[(i, c)] = f[(r, c)];
+                    }
+                }
+            }
+        }
     }
 
     /// Number of body unknowns.
@@ -660,14 +1029,7 @@ impl Bvp {
         let q = Mat::<Real>::from_fn(nf, k, |i, c| sols[c].sources[i]);
         let mut out = Mat::<Real>::zeros(nf, k);
         if nf > 0 {
-            matmul(
-                out.as_mut(),
-                Accum::Replace,
-                self.dz_body.as_ref(),
-                sigma.as_ref(),
-                1.0,
-                Par::Seq,
-            );
+            self.dz_body_times(sigma.as_ref(), out.as_mut());
             matmul(
                 out.as_mut(),
                 Accum::Add,
@@ -688,13 +1050,9 @@ impl Bvp {
         }
         let sigma = MatRef::from_column_major_slice(&sol.sigma, self.nb, 1);
         let q = MatRef::from_column_major_slice(&sol.sources, self.nf, 1);
-        matmul(
-            MatMut::from_column_major_slice_mut(&mut out, self.nf, 1),
-            Accum::Replace,
-            self.dz_body.as_ref(),
+        self.dz_body_times(
             sigma,
-            1.0,
-            Par::Seq,
+            MatMut::from_column_major_slice_mut(&mut out, self.nf, 1),
         );
         matmul(
             MatMut::from_column_major_slice_mut(&mut out, self.nf, 1),

@@ -408,7 +408,12 @@ impl Simulation {
                 ));
             }
         }
-        let block = Arc::new(FreeSurfaceBlock::new(&fs));
+        let mut block = FreeSurfaceBlock::new(&fs);
+        if fsurf {
+            let (centre, radius) = Self::expansion_core(&config, &wetted0, &fs);
+            block.set_core(centre, radius);
+        }
+        let block = Arc::new(block);
         let nf = fs.len();
         let forcing = config.harmonic_frequencies().fold(0.0, Real::max);
         // The shortest period the step must resolve: of the waves the free surface is sized for,
@@ -603,6 +608,39 @@ impl Simulation {
                 f.iter().cloned().fold(Real::INFINITY, Real::min),
             )
         }
+    }
+
+    /// Centre and radius of the core of the far-field expansion (`crate::multipole`): the rest
+    /// waterline's middle (the panels' mean for a submerged body), and a radius holding the rest
+    /// body and the sources of the nodes that follow the waterline, widened by the prescribed
+    /// motion's amplitudes and offsets and 5%. A step that leaves it is assembled without the
+    /// expansion.
+    fn expansion_core(config: &Config, w: &WettedSurface, fs: &FreeSurfaceGrid) -> (Vec2, Real) {
+        let centre = if fs.gap {
+            Vec2::new(0.5 * (fs.rest_waterline.0 + fs.rest_waterline.1), 0.0)
+        } else {
+            w.panels.iter().map(|p| p.mid).sum::<Vec2>() / w.len() as Real
+        };
+        let body = w
+            .panels
+            .iter()
+            .map(|p| (p.mid - centre).norm() + 0.5 * p.length)
+            .fold(0.0, Real::max);
+        let moving = (0..fs.len())
+            .filter(|&k| fs.weight[k] > 0.0)
+            .map(|k| (Vec2::new(fs.y[k], fs.height[k]) - centre).norm())
+            .fold(0.0, Real::max);
+        let m = &config.motion;
+        let amp = |i: usize| {
+            m[i].initial_position.abs()
+                + if m[i].mode == MotionMode::Harmonic {
+                    m[i].amplitude
+                } else {
+                    0.0
+                }
+        };
+        let allowance = amp(0) + amp(1) + amp(2) * body;
+        (centre, 1.05 * (body.max(moving) + allowance))
     }
 
     fn grid(config: &Config, section: &Section, w: &WettedSurface) -> Result<FreeSurfaceGrid> {

@@ -1,11 +1,15 @@
 //! With a free surface the influence matrix is factorised in blocks: the rows and columns of the
-//! free-surface nodes that stay put (and the constant) are factorised once, and each step
-//! factorises only the Schur complement on the body panels and the moving nodes. Its solutions
-//! must be as backward-stable as a partial-pivoting LU of the whole matrix: normwise backward
-//! error below 1e-15 and within 4x the whole LU's (measured 2.5e-17..3.9e-17 for both), and the
-//! two solutions within 1e-8 of each other (measured 1.4e-10..2.1e-10: the condition number
-//! times the residual). The plain relative residual |Ax - b| / |b| is 1.4e-13..1.6e-12 for smooth
-//! data and up to 6e-11 for data that oscillates from node to node, for both factorisations.
+//! free-surface nodes far from the body that stay put (and the constant) are factorised once,
+//! their rows of the moving sources come from the multipole expansion, and each step factorises
+//! only the Schur complement on the body panels and the nearer nodes. Its solutions must be as
+//! backward-stable as a partial-pivoting LU of the whole matrix: normwise backward error below
+//! 1e-15 and within 4x the whole LU's (measured 2.1e-17..5.4e-17 against 2.5e-17..3.1e-17); the
+//! expanded matrix must agree with the directly assembled one to the direct far-field rules'
+//! accuracy (1e-11 of the largest coefficient; measured 1e-15 for the box, 1.6e-13 for the
+//! circle's arcs), and the solution with the whole LU's of the direct matrix within 1e-8
+//! (measured 1.2e-10..1.8e-10: the condition number times the residual). The plain relative
+//! residual |Ax - b| / |b| is 1.5e-13..2.1e-12 for smooth data and up to 8e-11 for data that
+//! oscillates from node to node, for both factorisations.
 
 use accpot::bvp::Bvp;
 use accpot::config::{Config, Dof, MotionMode, SectionShape};
@@ -38,9 +42,37 @@ fn check(mut c: Config, what: &str) {
         "{what}: {} moving nodes of {nf}",
         fixed.moving_len()
     );
-    let a = Bvp::assemble(&geo.wetted, &geo.fs, &geo.block)
+    let asm = Bvp::assemble(&geo.wetted, &geo.fs, &geo.block).unwrap();
+    assert!(asm.expanded(), "{what}: the far field is not in use");
+    let expanded = asm.matrix(&geo.block);
+    // The exact matrix: every coefficient evaluated directly.
+    let mut whole = (*geo.block).clone();
+    whole.fixed = None;
+    let a = Bvp::assemble(&geo.wetted, &geo.fs, &whole)
         .unwrap()
-        .matrix(&geo.block);
+        .matrix(&whole);
+    let diff = (0..a.ncols())
+        .flat_map(|j| (0..a.nrows()).map(move |i| (i, j)))
+        .map(|(i, j)| (a[(i, j)] - expanded[(i, j)]).abs())
+        .fold(0.0, f64::max);
+    let amax = (0..a.ncols())
+        .flat_map(|j| {
+            a.col_as_slice(j)
+                .iter()
+                .map(|v| v.abs())
+                .collect::<Vec<_>>()
+        })
+        .fold(0.0, f64::max);
+    println!(
+        "{what}: expanded matrix differs by {:.1e} of its largest coefficient",
+        diff / amax
+    );
+    // The direct far-field rules are good to about 1e-11 of a coefficient's scale, the expansion
+    // to 4e-13 (`multipole`): the two matrices agree to the direct rules' accuracy.
+    assert!(
+        diff < 1e-11 * amax,
+        "{what}: expanded matrix differs by {diff:e}"
+    );
     let n = nb + nf + 1;
     assert_eq!(a.nrows(), n);
     // Three right-hand sides: smooth body data, smooth free-surface data, both.
@@ -61,7 +93,8 @@ fn check(mut c: Config, what: &str) {
             &[Some(&dir[0]), Some(&dir[1]), Some(&dir[2])],
         )
         .unwrap();
-    let lu = a.partial_piv_lu();
+    let lu = expanded.partial_piv_lu();
+    let lu_direct = a.partial_piv_lu();
     for (c, s) in sols.iter().enumerate() {
         let x: Vec<f64> = s
             .sigma
@@ -77,20 +110,22 @@ fn check(mut c: Config, what: &str) {
             .copied()
             .collect();
         let xm = Mat::<f64>::from_fn(n, 1, |i, _| x[i]);
-        let ax = &a * &xm;
+        let ax = &expanded * &xm;
         let r: Vec<f64> = (0..n).map(|i| ax[(i, 0)] - b[i]).collect();
         // Normwise backward error: residual over |A| |x| + |b| (Frobenius and 2-norms).
         let an = (0..n)
-            .map(|j| norm(a.col_as_slice(j)).powi(2))
+            .map(|j| norm(expanded.col_as_slice(j)).powi(2))
             .sum::<f64>()
             .sqrt();
         let rel = norm(&r) / (an * norm(&x) + norm(&b));
         let bm = Mat::<f64>::from_fn(n, 1, |i, _| b[i]);
         let xd = faer::linalg::solvers::Solve::solve(&lu, &bm);
-        let diff: Vec<f64> = (0..n).map(|i| x[i] - xd[(i, 0)]).collect();
         let xdv: Vec<f64> = (0..n).map(|i| xd[(i, 0)]).collect();
-        let rel_x = norm(&diff) / norm(&xdv);
-        let axd = &a * &xd;
+        let xe = faer::linalg::solvers::Solve::solve(&lu_direct, &bm);
+        let xev: Vec<f64> = (0..n).map(|i| xe[(i, 0)]).collect();
+        let diff: Vec<f64> = (0..n).map(|i| x[i] - xev[i]).collect();
+        let rel_x = norm(&diff) / norm(&xev);
+        let axd = &expanded * &xd;
         let rd: Vec<f64> = (0..n).map(|i| axd[(i, 0)] - b[i]).collect();
         let rel_d = norm(&rd) / (an * norm(&xdv) + norm(&b));
         println!(
