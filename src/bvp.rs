@@ -70,7 +70,7 @@ pub struct FreeSurfaceBlock {
 ///
 /// F is factorised once; a step then factorises only the Schur complement
 /// `A_cc - A_cf F^-1 A_fc` (order c: 165 of the 380 unknowns at the paper's grid, with the far
-/// field of [`FarField`]).
+/// field of the multipole expansion).
 #[derive(Debug)]
 pub struct FixedPart {
     /// The grid's moving set it was built for ([`FixedPart::moving_set`]).
