@@ -113,9 +113,23 @@ struct FarField {
     psi: Mat<Real>,
     /// d psi_a / dz at the fixed nodes (fixed x terms).
     psi_z: Mat<Real>,
+    /// psi_a at the fixed sources (fixed x terms): the rows of `A_cf` of the body panels and
+    /// of the nodes that follow the waterline (all within the core) are `N Psi_s^T`, N the inner
+    /// functions (their normal derivatives on the body) at those points.
+    psi_src: Mat<Real>,
+    /// Psi_s^T F^-1 Y restricted to the fixed nodes (terms x (1 + terms)).
+    k: Mat<Real>,
+    /// Psi_s^T of the still columns of F^-1 A_fc (terms x still).
+    k_still: Mat<Real>,
+    /// The rows of `A_cf` of the still nodes (still x (fixed + 1)), which do not change, times
+    /// F^-1 Y and times the still columns of F^-1 A_fc.
+    a_still: Mat<Real>,
+    ax: Mat<Real>,
+    aw: Mat<Real>,
 }
 
 impl FarField {
+    #[allow(clippy::too_many_arguments)]
     fn new(
         exp: Expansion,
         g: &Mat<Real>,
@@ -123,6 +137,7 @@ impl FarField {
         moving: &[usize],
         fixed: &[usize],
         nodes: &[Vec2],
+        sources: &[Vec2],
         lu: &Lu,
     ) -> Self {
         let m = fixed.len();
@@ -167,12 +182,41 @@ impl FarField {
             }
         });
         lu.solve_in_place(still_w.as_mut());
+        let mut psi_src = Mat::<Real>::zeros(m, t);
+        for (r, &i) in fixed.iter().enumerate() {
+            exp.outer(sources[i], &mut a, &mut b);
+            for c in 0..t {
+                psi_src[(r, c)] = a[c];
+            }
+        }
+        let prod = |a: MatRef<'_, Real>, b: MatRef<'_, Real>| {
+            let mut o = Mat::<Real>::zeros(a.nrows(), b.ncols());
+            matmul(o.as_mut(), Accum::Replace, a, b, 1.0, Par::Seq);
+            o
+        };
+        let k = prod(psi_src.transpose(), x.get(0..m, ..));
+        let k_still = prod(psi_src.transpose(), still_w.get(0..m, ..));
+        let a_still = Mat::<Real>::from_fn(still.len(), m + 1, |r, c| {
+            if c < m {
+                g[(moving[still[r]], fixed[c])]
+            } else {
+                1.0
+            }
+        });
+        let ax = prod(a_still.as_ref(), x.as_ref());
+        let aw = prod(a_still.as_ref(), still_w.as_ref());
         Self {
             exp,
             expanded,
             zcol,
             still,
             still_w,
+            psi_src,
+            k,
+            k_still,
+            a_still,
+            ax,
+            aw,
             x,
             psi,
             psi_z,
@@ -197,6 +241,7 @@ impl FixedPart {
     fn new(
         g: &Mat<Real>,
         nodes: &[Vec2],
+        sources: &[Vec2],
         key: Vec<usize>,
         core: Option<&Expansion>,
     ) -> Option<Self> {
@@ -232,7 +277,8 @@ impl FixedPart {
         if probe.col_as_slice(0).iter().any(|v| !v.is_finite()) {
             return None;
         }
-        let far = core.map(|e| FarField::new(e.clone(), g, &key, &moving, &fixed, nodes, &lu));
+        let far =
+            core.map(|e| FarField::new(e.clone(), g, &key, &moving, &fixed, nodes, sources, &lu));
         Some(Self {
             key,
             moving,
@@ -323,7 +369,8 @@ impl FreeSurfaceBlock {
                 gz.col_as_slice_mut(m),
             );
         }
-        let fixed = FixedPart::new(&g, &nodes, FixedPart::moving_set(fs), None).map(Arc::new);
+        let fixed =
+            FixedPart::new(&g, &nodes, &sources, FixedPart::moving_set(fs), None).map(Arc::new);
         Self {
             g,
             gz,
@@ -341,8 +388,14 @@ impl FreeSurfaceBlock {
         self.core = Some(Expansion { centre, radius });
         let key = self.fixed.as_ref().map(|f| f.key.clone());
         if let Some(moving) = key {
-            self.fixed =
-                FixedPart::new(&self.g, &self.nodes, moving, self.core.as_ref()).map(Arc::new);
+            self.fixed = FixedPart::new(
+                &self.g,
+                &self.nodes,
+                &self.sources,
+                moving,
+                self.core.as_ref(),
+            )
+            .map(Arc::new);
         }
     }
 
@@ -352,7 +405,14 @@ impl FreeSurfaceBlock {
         if self.fixed.as_ref().is_some_and(|f| f.key == moving) {
             return;
         }
-        self.fixed = FixedPart::new(&self.g, &self.nodes, moving, self.core.as_ref()).map(Arc::new);
+        self.fixed = FixedPart::new(
+            &self.g,
+            &self.nodes,
+            &self.sources,
+            moving,
+            self.core.as_ref(),
+        )
+        .map(Arc::new);
     }
 }
 
@@ -363,10 +423,37 @@ pub struct Bvp {
     nf: usize,
     nc: usize,
     factors: Factors,
-    /// phi at the body midpoints from the strengths (nb x (nb + nf)).
-    body_phi: Mat<Real>,
+    /// phi at the body midpoints from the strengths.
+    body_phi: BodyPhi,
     /// dphi/dz at the free-surface nodes from the body strengths.
     dz_body: DzBody,
+}
+
+/// phi at the body midpoints from the strengths.
+#[derive(Debug, Clone)]
+enum BodyPhi {
+    /// nb x (nb + nf).
+    Dense(Mat<Real>),
+    /// The columns of the body panels and the changing sources (nb x (nb + moving)), and the
+    /// inner functions at the midpoints (nb x terms) for the fixed sources, seen through their
+    /// outer functions ([`FarField`]).
+    Split {
+        fixed: Arc<FixedPart>,
+        direct: Mat<Real>,
+        inner: Mat<Real>,
+    },
+}
+
+/// The rows of the changing set in the fixed columns.
+#[derive(Debug, Clone)]
+enum Cf {
+    /// A_cf itself.
+    Dense(Mat<Real>),
+    /// The inner functions at the body panels (normal derivatives) and at the nodes that follow
+    /// the waterline (values), `(nb + expanded) x terms`: those rows of A_cf are this times
+    /// `Psi_s^T` (and one in the column of C for the nodes); the still nodes' rows are fixed
+    /// ([`FarField`]).
+    Expanded(Mat<Real>),
 }
 
 /// dphi/dz at the free-surface nodes from the body strengths.
@@ -392,7 +479,9 @@ enum Factors {
     Schur {
         fixed: Arc<FixedPart>,
         /// A_cf.
-        a_cf: Mat<Real>,
+        a_cf: Cf,
+        /// With the far field, `Psi_s^T F^-1 A_fc`.
+        p: Option<Mat<Real>>,
         /// F^-1 A_fc.
         w: Mat<Real>,
         /// A_cc - A_cf F^-1 A_fc.
@@ -407,7 +496,7 @@ pub struct Assembly {
     nf: usize,
     nc: usize,
     blocks: Blocks,
-    body_phi: Mat<Real>,
+    body_phi: BodyPhi,
     dz_body: DzBody,
 }
 
@@ -417,7 +506,7 @@ enum Blocks {
     Partitioned {
         fixed: Arc<FixedPart>,
         a_cc: Mat<Real>,
-        a_cf: Mat<Real>,
+        a_cf: Cf,
         a_fc: Fc,
     },
 }
@@ -474,6 +563,111 @@ impl Fc {
     }
 }
 
+impl Cf {
+    /// `rc -= A_cf y`; with the far field returns `Psi_s^T y` (of the fixed sources).
+    fn sub_times(
+        &self,
+        fixed: &FixedPart,
+        nb: usize,
+        y: MatRef<'_, Real>,
+        mut rc: MatMut<'_, Real>,
+    ) -> Option<Mat<Real>> {
+        match self {
+            Cf::Dense(a) => {
+                matmul(rc, Accum::Add, a.as_ref(), y, -1.0, Par::Seq);
+                None
+            }
+            Cf::Expanded(n) => {
+                let far = fixed
+                    .far
+                    .as_ref()
+                    .expect("an expanded block has a far field");
+                let m = fixed.fixed.len();
+                let k = y.ncols();
+                let mut v = Mat::<Real>::zeros(far.psi_src.ncols(), k);
+                matmul(
+                    v.as_mut(),
+                    Accum::Replace,
+                    far.psi_src.transpose(),
+                    y.get(0..m, ..),
+                    1.0,
+                    Par::Seq,
+                );
+                let mut nv = Mat::<Real>::zeros(n.nrows(), k);
+                matmul(
+                    nv.as_mut(),
+                    Accum::Replace,
+                    n.as_ref(),
+                    v.as_ref(),
+                    1.0,
+                    Par::Seq,
+                );
+                let mut sv = Mat::<Real>::zeros(far.still.len(), k);
+                matmul(
+                    sv.as_mut(),
+                    Accum::Replace,
+                    far.a_still.as_ref(),
+                    y,
+                    1.0,
+                    Par::Seq,
+                );
+                for c in 0..k {
+                    for i in 0..nb {
+                        rc[(i, c)] -= nv[(i, c)];
+                    }
+                    for (e, &j) in far.expanded.iter().enumerate() {
+                        rc[(nb + j, c)] -= nv[(nb + e, c)] + y[(m, c)];
+                    }
+                    for (r, &j) in far.still.iter().enumerate() {
+                        rc[(nb + j, c)] -= sv[(r, c)];
+                    }
+                }
+                Some(v)
+            }
+        }
+    }
+
+    fn dense(&self, fixed: &FixedPart, nb: usize) -> Mat<Real> {
+        match self {
+            Cf::Dense(a) => a.clone(),
+            Cf::Expanded(n) => {
+                let far = fixed
+                    .far
+                    .as_ref()
+                    .expect("an expanded block has a far field");
+                let m = fixed.fixed.len();
+                let mut nps = Mat::<Real>::zeros(n.nrows(), m);
+                matmul(
+                    nps.as_mut(),
+                    Accum::Replace,
+                    n.as_ref(),
+                    far.psi_src.transpose(),
+                    1.0,
+                    Par::Seq,
+                );
+                let mut a = Mat::<Real>::zeros(nb + fixed.moving.len(), m + 1);
+                for c in 0..m {
+                    for i in 0..nb {
+                        a[(i, c)] = nps[(i, c)];
+                    }
+                    for (e, &j) in far.expanded.iter().enumerate() {
+                        a[(nb + j, c)] = nps[(nb + e, c)];
+                    }
+                }
+                for &j in &far.expanded {
+                    a[(nb + j, m)] = 1.0;
+                }
+                for (r, &j) in far.still.iter().enumerate() {
+                    for c in 0..=m {
+                        a[(nb + j, c)] = far.a_still[(r, c)];
+                    }
+                }
+                a
+            }
+        }
+    }
+}
+
 impl Assembly {
     /// True when the fixed nodes' rows of the moving sources were assembled through the
     /// multipole expansion.
@@ -500,6 +694,7 @@ impl Assembly {
                 a_fc,
             } => {
                 let a_fc = &a_fc.dense(fixed, block, self.nb);
+                let a_cf = &a_cf.dense(fixed, self.nb);
                 let (nb, nf) = (self.nb, self.nf);
                 let n = nb + nf + 1;
                 let m = fixed.fixed.len();
@@ -566,8 +761,10 @@ impl Bvp {
                 a_cf,
                 a_fc,
             } => {
-                let w = match a_fc {
-                    Fc::Dense(mut w) => {
+                let nb = asm.nb;
+                let w = match &a_fc {
+                    Fc::Dense(a) => {
+                        let mut w = a.clone();
                         fixed.lu.solve_in_place(w.as_mut());
                         w
                     }
@@ -576,7 +773,6 @@ impl Bvp {
                             .far
                             .as_ref()
                             .expect("an expanded block has a far field");
-                        let nb = asm.nb;
                         let mut xz = Mat::<Real>::zeros(far.x.nrows(), z.ncols());
                         matmul(
                             xz.as_mut(),
@@ -601,17 +797,27 @@ impl Bvp {
                         w
                     }
                 };
-                matmul(
-                    a_cc.as_mut(),
-                    Accum::Add,
-                    a_cf.as_ref(),
-                    w.as_ref(),
-                    -1.0,
-                    Par::Seq,
-                );
+                let p = match (&a_cf, &a_fc) {
+                    (Cf::Expanded(n), Fc::Expanded(z)) => {
+                        Some(schur_of_expanded(&fixed, nb, n, z, &w, &mut a_cc))
+                    }
+                    _ => {
+                        let a = a_cf.dense(&fixed, nb);
+                        matmul(
+                            a_cc.as_mut(),
+                            Accum::Add,
+                            a.as_ref(),
+                            w.as_ref(),
+                            -1.0,
+                            Par::Seq,
+                        );
+                        None
+                    }
+                };
                 Factors::Schur {
                     fixed,
                     a_cf,
+                    p,
                     w,
                     schur: Lu::new(a_cc),
                 }
@@ -671,8 +877,13 @@ impl Bvp {
             Some(ff) => Mat::<Real>::zeros(1 + terms, nb + ff.expanded.len()),
             None => Mat::<Real>::zeros(nfs, ncs),
         };
-        let mut a_cf = Mat::<Real>::zeros(ncs, nfs);
-        let mut body_phi = Mat::<Real>::zeros(nb, nb + nf);
+        // With the far field the fixed sources' rows of A_cf and columns of phi on the body come
+        // from the expansion: neither is assembled.
+        let mut a_cf = match far {
+            Some(_) => Mat::<Real>::zeros(0, 0),
+            None => Mat::<Real>::zeros(ncs, nfs),
+        };
+        let mut body_phi = Mat::<Real>::zeros(nb, if far.is_some() { ncs } else { nb + nf });
         // dphi/dz from the body at the nodes evaluated directly (all of them without far field).
         let targets: Vec<usize> = match (far, fixed) {
             (Some(_), Some(f)) => f.moving.clone(),
@@ -752,12 +963,15 @@ impl Bvp {
             }
             for (m, y) in block.sources.iter().enumerate() {
                 let (changing, jm) = place[nb + m];
+                if !changing && far.is_some() {
+                    continue;
+                }
                 let col = if changing {
                     a_cc.col_as_slice_mut(jm)
                 } else {
                     a_cf.col_as_slice_mut(jm)
                 };
-                let phi_col = body_phi.col_as_slice_mut(nb + m);
+                let phi_col = body_phi.col_as_slice_mut(if far.is_some() { jm } else { nb + m });
                 point_sources(*y, &bx, &bz, phi_col, &mut gx, &mut gz);
                 for (i, pi) in panels.iter().enumerate() {
                     col[i] = Vec2::new(gx[i], gz[i]).dot(&pi.n);
@@ -790,11 +1004,38 @@ impl Bvp {
         }
         if nc == 1 {
             // The column of C: one on the free-surface rows.
-            match fixed {
-                Some(f) => a_cf.col_as_slice_mut(f.fixed.len())[nb..].fill(1.0),
-                None => a_cc.col_as_slice_mut(n - 1)[nb..n - 1].fill(1.0),
+            match (far, fixed) {
+                (Some(_), _) => {}
+                (None, Some(f)) => a_cf.col_as_slice_mut(f.fixed.len())[nb..].fill(1.0),
+                (None, None) => a_cc.col_as_slice_mut(n - 1)[nb..n - 1].fill(1.0),
             }
         }
+        // The inner functions at the body midpoints (values and normal derivatives) and at the
+        // nodes that follow the waterline (values).
+        let inner = match (far, fixed) {
+            (Some(ff), Some(f)) => {
+                let t = Expansion::TERMS;
+                let mut nr = Mat::<Real>::zeros(nb + ff.expanded.len(), t);
+                let mut nphi = Mat::<Real>::zeros(nb, t);
+                let (mut ph, mut px, mut pz) = (vec![0.0; t], vec![0.0; t], vec![0.0; t]);
+                for (i, p) in panels.iter().enumerate() {
+                    ff.exp.inner_at(p.mid, &mut ph, &mut px, &mut pz);
+                    for a in 0..t {
+                        nr[(i, a)] = p.n.x * px[a] + p.n.y * pz[a];
+                        nphi[(i, a)] = ph[a];
+                    }
+                }
+                for (e, &k) in ff.expanded.iter().enumerate() {
+                    ff.exp
+                        .inner_at(block.nodes[f.moving[k]], &mut ph, &mut px, &mut pz);
+                    for a in 0..t {
+                        nr[(nb + e, a)] = ph[a];
+                    }
+                }
+                Some((nr, nphi))
+            }
+            _ => None,
+        };
         let finite =
             |a: &Mat<Real>| (0..a.ncols()).all(|j| a.col_as_slice(j).iter().all(|v| v.is_finite()));
         if !(finite(&a_cc) && finite(&a_cf) && finite(&a_fc)) {
@@ -812,6 +1053,17 @@ impl Bvp {
                 }
             }
             _ => DzBody::Dense(dz_direct),
+        };
+        let (a_cf, body_phi) = match (inner, fixed) {
+            (Some((nr, nphi)), Some(f)) => (
+                Cf::Expanded(nr),
+                BodyPhi::Split {
+                    fixed: f.clone(),
+                    direct: body_phi,
+                    inner: nphi,
+                },
+            ),
+            _ => (Cf::Dense(a_cf), BodyPhi::Dense(body_phi)),
         };
         let blocks = match fixed {
             Some(f) => Blocks::Partitioned {
@@ -908,6 +1160,7 @@ impl Bvp {
         let n = nb + nf + self.nc;
         // The strengths and C in the order of the unknowns (sigma, q, C).
         let mut x = Mat::<Real>::zeros(n, ncol);
+        let mut far_v: Option<Mat<Real>> = None;
         match &self.factors {
             Factors::Whole(lu) => {
                 for (c, col) in neumann.iter().enumerate() {
@@ -923,6 +1176,7 @@ impl Bvp {
             Factors::Schur {
                 fixed,
                 a_cf,
+                p,
                 w,
                 schur,
             } => {
@@ -947,18 +1201,25 @@ impl Bvp {
                 }
                 let mut y = rf;
                 // Without free-surface data (the psi_i, the body part of phi_t^M) y is zero.
+                let mut v = None;
                 if dirichlet.iter().any(Option::is_some) {
                     fixed.lu.solve_in_place(y.as_mut());
+                    v = a_cf.sub_times(fixed, nb, y.as_ref(), rc.as_mut());
+                }
+                schur.solve_in_place(rc.as_mut());
+                // Psi_s^T q_f = Psi_s^T y - P x_c, for the fixed sources' potential on the body.
+                if let Some(p) = p {
+                    let mut f = v.unwrap_or_else(|| Mat::<Real>::zeros(p.nrows(), ncol));
                     matmul(
-                        rc.as_mut(),
+                        f.as_mut(),
                         Accum::Add,
-                        a_cf.as_ref(),
-                        y.as_ref(),
+                        p.as_ref(),
+                        rc.as_ref(),
                         -1.0,
                         Par::Seq,
                     );
+                    far_v = Some(f);
                 }
-                schur.solve_in_place(rc.as_mut());
                 matmul(
                     y.as_mut(),
                     Accum::Add,
@@ -981,16 +1242,50 @@ impl Bvp {
                 }
             }
         }
-        let strengths = x.get(0..nb + nf, ..);
         let mut phi = Mat::<Real>::zeros(nb, ncol);
-        matmul(
-            phi.as_mut(),
-            Accum::Replace,
-            self.body_phi.as_ref(),
-            strengths,
-            1.0,
-            Par::Seq,
-        );
+        match &self.body_phi {
+            BodyPhi::Dense(d) => matmul(
+                phi.as_mut(),
+                Accum::Replace,
+                d.as_ref(),
+                x.get(0..nb + nf, ..),
+                1.0,
+                Par::Seq,
+            ),
+            BodyPhi::Split {
+                fixed,
+                direct,
+                inner,
+            } => {
+                let mv = &fixed.moving;
+                let sc = Mat::<Real>::from_fn(nb + mv.len(), ncol, |i, c| {
+                    if i < nb {
+                        x[(i, c)]
+                    } else {
+                        x[(nb + mv[i - nb], c)]
+                    }
+                });
+                matmul(
+                    phi.as_mut(),
+                    Accum::Replace,
+                    direct.as_ref(),
+                    sc.as_ref(),
+                    1.0,
+                    Par::Seq,
+                );
+                let v = far_v
+                    .as_ref()
+                    .expect("the far field's solve gives the fixed sources' coefficients");
+                matmul(
+                    phi.as_mut(),
+                    Accum::Add,
+                    inner.as_ref(),
+                    v.as_ref(),
+                    1.0,
+                    Par::Seq,
+                );
+            }
+        }
         let mut out = Vec::with_capacity(ncol);
         for c in 0..ncol {
             let constant = if self.nc == 1 { x[(n - 1, c)] } else { 0.0 };
@@ -1064,6 +1359,88 @@ impl Bvp {
         );
         out
     }
+}
+
+/// `s -= A_cf F^-1 A_fc` with both in their expanded forms ([`FarField`]): the rows of the body
+/// panels and the moving nodes are `N (Psi_s^T F^-1 A_fc)` (plus the row of C of F^-1 A_fc for
+/// the nodes), with `Psi_s^T F^-1 A_fc = [K Z | K_still]`; the still nodes' rows are
+/// `[(A_still F^-1 Y) Z | A_still W_still]`. Every product is with the small factors. Returns
+/// `P = Psi_s^T F^-1 A_fc` (terms x changing), which gives the fixed sources' potential on the
+/// body in the solves.
+fn schur_of_expanded(
+    fixed: &FixedPart,
+    nb: usize,
+    n: &Mat<Real>,
+    z: &Mat<Real>,
+    w: &Mat<Real>,
+    s: &mut Mat<Real>,
+) -> Mat<Real> {
+    let far = fixed
+        .far
+        .as_ref()
+        .expect("an expanded block has a far field");
+    let m = fixed.fixed.len();
+    let c = s.ncols();
+    let t = far.k.nrows();
+    let prod = |a: MatRef<'_, Real>, b: MatRef<'_, Real>| {
+        let mut o = Mat::<Real>::zeros(a.nrows(), b.ncols());
+        matmul(o.as_mut(), Accum::Replace, a, b, 1.0, Par::Seq);
+        o
+    };
+    // Column j of the changing set: its column of Z, or its still column.
+    let kz = prod(far.k.as_ref(), z.as_ref());
+    let mut p = Mat::<Real>::zeros(t, c);
+    for j in 0..nb {
+        p.col_as_slice_mut(j).copy_from_slice(kz.col_as_slice(j));
+    }
+    for (e, &j) in far.expanded.iter().enumerate() {
+        p.col_as_slice_mut(nb + j)
+            .copy_from_slice(kz.col_as_slice(nb + e));
+    }
+    for (r, &j) in far.still.iter().enumerate() {
+        p.col_as_slice_mut(nb + j)
+            .copy_from_slice(far.k_still.col_as_slice(r));
+    }
+    let np = prod(n.as_ref(), p.as_ref());
+    let axz = prod(far.ax.as_ref(), z.as_ref());
+    for j in 0..c {
+        let col = s.col_as_slice_mut(j);
+        let npj = np.col_as_slice(j);
+        for i in 0..nb {
+            col[i] -= npj[i];
+        }
+        for (e, &r) in far.expanded.iter().enumerate() {
+            col[nb + r] -= npj[nb + e] + w[(m, j)];
+        }
+    }
+    // The still rows: columns of Z, then the still columns.
+    let zcol_of = |j: usize| -> Option<usize> {
+        if j < nb {
+            Some(j)
+        } else {
+            far.zcol[j - nb].map(|e| nb + e)
+        }
+    };
+    for j in 0..c {
+        let col = s.col_as_slice_mut(j);
+        match zcol_of(j) {
+            Some(zc) => {
+                for (r, &i) in far.still.iter().enumerate() {
+                    col[nb + i] -= axz[(r, zc)];
+                }
+            }
+            None => {
+                let sc = far
+                    .still
+                    .binary_search(&(j - nb))
+                    .expect("a changing column is expanded or still");
+                for (r, &i) in far.still.iter().enumerate() {
+                    col[nb + i] -= far.aw[(r, sc)];
+                }
+            }
+        }
+    }
+    p
 }
 
 /// A partial-pivoting LU factorisation computed and applied on the calling thread.

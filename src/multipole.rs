@@ -62,6 +62,30 @@ impl Expansion {
         }
     }
 
+    /// The inner functions `phi_a(x)` and their gradients at a target `x` within the core: with
+    /// sources `y` far outside, `G(x, y) = sum_a psi_a(y) phi_a(x)` (the expansion is symmetric).
+    pub fn inner_at(&self, x: Vec2, phi: &mut [Real], phi_x: &mut [Real], phi_z: &mut [Real]) {
+        let tr = (x.x - self.centre.x) / self.radius;
+        let ti = (x.y - self.centre.y) / self.radius;
+        phi[0] = 1.0;
+        phi_x[0] = 0.0;
+        phi_z[0] = 0.0;
+        // (pr, pi) = tau^(k-1); d(tau^k)/dx = k tau^(k-1) / rho, d/dz = i k tau^(k-1) / rho.
+        let (mut pr, mut pi) = (1.0, 0.0);
+        for k in 1..=ORDER {
+            let c = k as Real / self.radius;
+            phi_x[2 * k - 1] = c * pr;
+            phi_z[2 * k - 1] = -c * pi;
+            phi_x[2 * k] = c * pi;
+            phi_z[2 * k] = c * pr;
+            let r = pr * tr - pi * ti;
+            pi = pr * ti + pi * tr;
+            pr = r;
+            phi[2 * k - 1] = pr;
+            phi[2 * k] = pi;
+        }
+    }
+
     /// The moments `int phi_a ds` of a panel, written to `out` (length [`Expansion::TERMS`]).
     pub fn panel_moments(&self, panel: &Panel, out: &mut [Real]) {
         static RULES: [OnceLock<(Vec<Real>, Vec<Real>)>; 2] = [OnceLock::new(), OnceLock::new()];
@@ -167,6 +191,43 @@ mod tests {
         println!("point source: G {worst:.1e}, dG/dz x |s| {worst_z:.1e}");
         assert!(worst < 4e-13, "G: {worst:e}");
         assert!(worst_z < 4e-13, "dG/dz: {worst_z:e}");
+    }
+
+    #[test]
+    fn local_expansion_of_far_sources_matches_the_kernel() {
+        let e = Expansion {
+            centre: Vec2::new(0.3, -0.2),
+            radius: 12.0,
+        };
+        let t = Expansion::TERMS;
+        let (mut phi, mut phx, mut phz) = (vec![0.0; t], vec![0.0; t], vec![0.0; t]);
+        let (mut psi, mut psi_z) = (vec![0.0; t], vec![0.0; t]);
+        let mut worst: Real = 0.0;
+        for x in [
+            Vec2::new(11.0, 0.5),
+            Vec2::new(-3.0, -8.0),
+            Vec2::new(8.1, -8.3),
+        ] {
+            e.inner_at(x, &mut phi, &mut phx, &mut phz);
+            let mut m = vec![0.0; t];
+            e.add_inner(x, 1.0, &mut m);
+            assert_eq!(m, phi);
+            for y in [
+                Vec2::new(24.4, 0.3),
+                Vec2::new(-25.0, 0.2),
+                Vec2::new(300.0, 1.0),
+            ] {
+                e.outer(y, &mut psi, &mut psi_z);
+                let (g, grad) = point_source(x, y);
+                let r = (y - e.centre).norm();
+                worst = worst
+                    .max((sum(&psi, &phi) - g).abs())
+                    .max((sum(&psi, &phx) - grad.x).abs() * r)
+                    .max((sum(&psi, &phz) - grad.y).abs() * r);
+            }
+        }
+        println!("local expansion: {worst:.1e}");
+        assert!(worst < 4e-13, "{worst:e}");
     }
 
     #[test]

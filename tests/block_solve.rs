@@ -7,7 +7,9 @@
 //! expanded matrix must agree with the directly assembled one to the direct far-field rules'
 //! accuracy (1e-11 of the largest coefficient; measured 1e-15 for the box, 1.6e-13 for the
 //! circle's arcs), and the solution with the whole LU's of the direct matrix within 1e-8
-//! (measured 1.2e-10..1.8e-10: the condition number times the residual). The plain relative
+//! (measured 1.2e-10..1.8e-10: the condition number times the residual), the potential on the
+//! body (the fixed sources' part also from the expansion) with the direct problem's within 1e-8
+//! (measured 2.6e-14..2.1e-12). The plain relative
 //! residual |Ax - b| / |b| is 1.5e-13..2.1e-12 for smooth data and up to 8e-11 for data that
 //! oscillates from node to node, for both factorisations.
 
@@ -95,6 +97,24 @@ fn check(mut c: Config, what: &str) {
         .unwrap();
     let lu = expanded.partial_piv_lu();
     let lu_direct = a.partial_piv_lu();
+    // The potential on the body (the fixed sources' part from the expansion) against the whole
+    // direct problem's.
+    let direct = Bvp::new(&geo.wetted, &geo.fs, &whole)
+        .unwrap()
+        .solve(
+            &[&neu[0], &neu[1], &neu[2]],
+            &[Some(&dir[0]), Some(&dir[1]), Some(&dir[2])],
+        )
+        .unwrap();
+    for (c, (s, d)) in sols.iter().zip(&direct).enumerate() {
+        let diff: Vec<f64> = s.body.iter().zip(&d.body).map(|(a, b)| a - b).collect();
+        let rel = norm(&diff) / norm(&d.body);
+        println!("{what}, rhs {c}: body potential against the direct problem {rel:.1e}");
+        assert!(
+            rel < 1e-8,
+            "{what}, rhs {c}: body potential differs by {rel:e}"
+        );
+    }
     for (c, s) in sols.iter().enumerate() {
         let x: Vec<f64> = s
             .sigma
