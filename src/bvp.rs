@@ -952,7 +952,7 @@ impl Bvp {
                         a_cc.col_as_slice_mut(j)[nb..].copy_from_slice(&trows);
                         let z = a_fc.col_as_slice_mut(j);
                         z[0] = pj.length;
-                        ff.exp.panel_moments(pj, &mut z[1..]);
+                        ff.exp.panel_moments(pj, &qj, &mut z[1..]);
                     }
                     None => {
                         rows[..nf].copy_from_slice(&trows);

@@ -239,6 +239,53 @@ fn straight_gradient(x: Vec2, a: Vec2, b: Vec2) -> InfluenceGradient {
     }
 }
 
+/// Sine and cosine of a small angle `d` (the offset of a quadrature node from the middle of its
+/// arc piece): Taylor series below 0.25 rad (their next terms are below 1e-21 there), `sin_cos`
+/// beyond. With [`turn`] a node's direction costs a few multiplications instead of a `sin_cos`.
+#[inline]
+fn small_sin_cos(d: Real) -> (Real, Real) {
+    if d.abs() < 0.25 {
+        let d2 = d * d;
+        let s = d
+            * (1.0
+                - d2 / 6.0
+                    * (1.0
+                        - d2 / 20.0
+                            * (1.0
+                                - d2 / 42.0
+                                    * (1.0
+                                        - d2 / 72.0 * (1.0 - d2 / 110.0 * (1.0 - d2 / 156.0))))));
+        let c = 1.0
+            - d2 / 2.0
+                * (1.0
+                    - d2 / 12.0
+                        * (1.0
+                            - d2 / 30.0
+                                * (1.0
+                                    - d2 / 56.0
+                                        * (1.0
+                                            - d2 / 90.0
+                                                * (1.0 - d2 / 132.0 * (1.0 - d2 / 182.0))))));
+        (s, c)
+    } else {
+        d.sin_cos()
+    }
+}
+
+/// The unit vector `e` turned by the angle `d`.
+#[inline]
+fn turn(e: Vec2, d: Real) -> Vec2 {
+    let (s, c) = small_sin_cos(d);
+    Vec2::new(e.x * c - e.y * s, e.x * s + e.y * c)
+}
+
+/// The unit vector at angle `phi`.
+#[inline]
+fn unit(phi: Real) -> Vec2 {
+    let (s, c) = phi.sin_cos();
+    Vec2::new(c, s)
+}
+
 /// Adaptive Gauss quadrature over the arc phi in [p0, p1] of f(q, n_q) ds.
 #[allow(clippy::too_many_arguments)]
 fn arc_adaptive<T, F>(x: Vec2, c: Vec2, r: Real, p0: Real, p1: Real, depth: u32, f: &F, acc: &mut T)
@@ -247,7 +294,8 @@ where
     F: Fn(Vec2, Vec2, Real) -> T,
 {
     let pm = 0.5 * (p0 + p1);
-    let qm = c + Vec2::new(pm.cos(), pm.sin()) * r;
+    let em = unit(pm);
+    let qm = c + em * r;
     let len = r * (p1 - p0);
     let dist = (x - qm).norm();
     if dist > 1.6 * len || depth >= 40 {
@@ -255,8 +303,7 @@ where
         // about 4 dist / len, so fewer points serve far targets at the same 1e-11 accuracy.
         let g = rule([3, 4, 8][far_rule(dist, len)]);
         for (&gx, &gw) in g.x.iter().zip(&g.w) {
-            let phi = p0 + (p1 - p0) * gx;
-            let e = Vec2::new(phi.cos(), phi.sin());
+            let e = turn(em, (p1 - p0) * (gx - 0.5));
             *acc += f(c + e * r, -e, gw * len);
         }
     } else {
@@ -308,16 +355,17 @@ pub fn influence(x: Vec2, panel: &Panel, self_panel: bool) -> Influence {
                 // ln|x - q| = ln|s - s_x| + ln(|x - q| / |s - s_x|); the second part is smooth.
                 let g = rule(16);
                 let pm = 0.5 * (phi0 + phi1);
+                let em = unit(pm);
                 let len = radius * (phi1 - phi0);
                 let mut s = 0.0;
                 let mut d = 0.0;
                 for (&gx, &gw) in g.x.iter().zip(&g.w) {
-                    let phi = phi0 + (phi1 - phi0) * gx;
-                    let e = Vec2::new(phi.cos(), phi.sin());
+                    let off = (phi1 - phi0) * (gx - 0.5);
+                    let e = turn(em, off);
                     let q = centre + e * radius;
                     let dq = q - x;
                     let r = dq.norm();
-                    let arc = (radius * (phi - pm)).abs();
+                    let arc = (radius * off).abs();
                     s += (r / arc).ln() * gw * len;
                     d += dq.dot(&(-e)) / (r * r) * gw * len;
                 }
@@ -370,10 +418,10 @@ pub fn self_normal_derivative(panel: &Panel) -> Real {
             let g = rule(16);
             let len = radius * (phi1 - phi0);
             let x = panel.mid;
+            let em = unit(0.5 * (phi0 + phi1));
             let mut pv = 0.0;
             for (&gx, &gw) in g.x.iter().zip(&g.w) {
-                let phi = phi0 + (phi1 - phi0) * gx;
-                let q = centre + Vec2::new(phi.cos(), phi.sin()) * radius;
+                let q = centre + turn(em, (phi1 - phi0) * (gx - 0.5)) * radius;
                 let d = x - q;
                 pv += d.dot(&panel.n) / d.norm_squared() * gw * len;
             }
@@ -444,25 +492,30 @@ impl PanelQuadrature {
                 phi1,
             } => {
                 let pm = 0.5 * (phi0 + phi1);
+                let em = unit(pm);
                 let len = radius * (phi1 - phi0);
                 let points = |n: usize| {
                     let g = rule(n);
                     g.x.iter()
                         .zip(&g.w)
                         .map(|(&gx, &gw)| {
-                            let phi = phi0 + (phi1 - phi0) * gx;
-                            let e = Vec2::new(phi.cos(), phi.sin());
+                            let e = turn(em, (phi1 - phi0) * (gx - 0.5));
                             (centre + e * radius, gw * len)
                         })
                         .collect()
                 };
                 Self {
-                    mid: centre + Vec2::new(pm.cos(), pm.sin()) * radius,
+                    mid: centre + em * radius,
                     len,
                     rules: [points(3), points(4), points(8)],
                 }
             }
         }
+    }
+
+    /// The points and weights (`w ds`) of the panel's 8-point Gauss rule.
+    pub fn eight_point(&self) -> &[(Vec2, Real)] {
+        &self.rules[2]
     }
 
     /// S and grad S of `panel` (the panel this was built from) at `x`, x not on the panel.

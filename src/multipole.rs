@@ -19,6 +19,7 @@
 //! rules of the direct assembly are good to about 1e-11 there).
 
 use crate::geometry::panels::Panel;
+use crate::green::PanelQuadrature;
 use crate::math::{Real, Vec2, gauss_legendre};
 use std::f64::consts::PI;
 use std::sync::OnceLock;
@@ -86,15 +87,20 @@ impl Expansion {
         }
     }
 
-    /// The moments `int phi_a ds` of a panel, written to `out` (length [`Expansion::TERMS`]).
-    pub fn panel_moments(&self, panel: &Panel, out: &mut [Real]) {
-        static RULES: [OnceLock<(Vec<Real>, Vec<Real>)>; 2] = [OnceLock::new(), OnceLock::new()];
-        let long = panel.length > SHORT_PANEL * self.radius;
-        let (gx, gw) =
-            RULES[usize::from(long)].get_or_init(|| gauss_legendre(if long { 16 } else { 8 }));
+    /// The moments `int phi_a ds` of a panel, written to `out` (length [`Expansion::TERMS`]);
+    /// `quad` is the panel's cached quadrature (its 8-point rule serves short panels).
+    pub fn panel_moments(&self, panel: &Panel, quad: &PanelQuadrature, out: &mut [Real]) {
+        static RULE16: OnceLock<(Vec<Real>, Vec<Real>)> = OnceLock::new();
         out.fill(0.0);
-        for (q, _, w) in panel.quadrature(gx, gw) {
-            self.add_inner(q, w, out);
+        if panel.length > SHORT_PANEL * self.radius {
+            let (gx, gw) = RULE16.get_or_init(|| gauss_legendre(16));
+            for (q, _, w) in panel.quadrature(gx, gw) {
+                self.add_inner(q, w, out);
+            }
+        } else {
+            for &(q, w) in quad.eight_point() {
+                self.add_inner(q, w, out);
+            }
         }
     }
 
@@ -294,7 +300,7 @@ mod tests {
         for panel in [&straight, &arc, &short] {
             assert!(e.holds_panel(panel));
             let mut m = vec![0.0; Expansion::TERMS];
-            e.panel_moments(panel, &mut m);
+            e.panel_moments(panel, &PanelQuadrature::new(panel), &mut m);
             let scale = panel.length;
             for p in [
                 Vec2::new(25.0, 0.0),
