@@ -347,6 +347,13 @@ impl FreeSurfaceBlock {
 
     /// Compute the block of a grid.
     pub fn new(fs: &FreeSurfaceGrid) -> Self {
+        Self::with_core(fs, None)
+    }
+
+    /// Compute the block of a grid, with the far field of `core` = (centre, radius) (see
+    /// [`FreeSurfaceBlock::set_core`]).
+    pub fn with_core(fs: &FreeSurfaceGrid, core: Option<(Vec2, Real)>) -> Self {
+        let core = core.map(|(centre, radius)| Expansion { centre, radius });
         let n = fs.len();
         let nodes: Vec<Vec2> = fs.y.iter().map(|&y| Vec2::new(y, 0.0)).collect();
         let sources: Vec<Vec2> =
@@ -369,15 +376,21 @@ impl FreeSurfaceBlock {
                 gz.col_as_slice_mut(m),
             );
         }
-        let fixed =
-            FixedPart::new(&g, &nodes, &sources, FixedPart::moving_set(fs), None).map(Arc::new);
+        let fixed = FixedPart::new(
+            &g,
+            &nodes,
+            &sources,
+            FixedPart::moving_set(fs),
+            core.as_ref(),
+        )
+        .map(Arc::new);
         Self {
             g,
             gz,
             sources,
             nodes,
             fixed,
-            core: None,
+            core,
         }
     }
 
