@@ -30,6 +30,9 @@ typedef enum AccpotStatus {
   ACCPOT_BUFFER_TOO_SMALL = 8,
   // An internal error (a panic, caught); the handle can only be freed.
   ACCPOT_INTERNAL = 9,
+  // The process cannot reserve the address space the linear algebra needs in this thread
+  // (an address-space limit or strict overcommit); nothing was changed.
+  ACCPOT_RESOURCES = 10,
 } AccpotStatus;
 
 // An opaque simulation handle.

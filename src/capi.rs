@@ -42,6 +42,9 @@ pub enum AccpotStatus {
     AccpotBufferTooSmall = 8,
     /// An internal error (a panic, caught); the handle can only be freed.
     AccpotInternal = 9,
+    /// The process cannot reserve the address space the linear algebra needs in this thread
+    /// (an address-space limit or strict overcommit); nothing was changed.
+    AccpotResources = 10,
 }
 
 /// The inputs of a simulation (see `input.*` in the FMU); used where the mode is `input`,
@@ -122,6 +125,7 @@ fn status_of(e: &Error) -> AccpotStatus {
         ErrorKind::Numerical => AccpotStatus::AccpotNumerical,
         ErrorKind::State => AccpotStatus::AccpotState,
         ErrorKind::CallOrder => AccpotStatus::AccpotCallOrder,
+        ErrorKind::Resources => AccpotStatus::AccpotResources,
     }
 }
 

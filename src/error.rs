@@ -21,6 +21,9 @@ pub enum ErrorKind {
     State,
     /// A function was called in a state that does not allow it.
     CallOrder,
+    /// The process cannot give the computation what it needs (address space for the
+    /// linear-algebra buffers, [`crate::resources`]).
+    Resources,
 }
 
 /// An error with a message a person can act on.

@@ -1,5 +1,6 @@
 //! Small helpers shared by the C boundaries (`fmi`, `capi`): panic payloads, checked views of
-//! C arrays and strings.
+//! C arrays and strings; and the one system call of the numerical core, the address-space probe
+//! of [`crate::resources`].
 
 use crate::config::{Config, Dof};
 use crate::error::{Error, ErrorKind, Result};
@@ -144,6 +145,39 @@ pub unsafe fn write<T>(out: *mut T, value: T) {
         // SAFETY: non-NULL and valid for writes by the caller's contract.
         unsafe { out.write(value) };
     }
+}
+
+/// Whether `bytes` of private anonymous read-write memory can be mapped now, as an allocator maps
+/// a large block (counted against `ulimit -v` and, with strict overcommit, the commit limit);
+/// the mapping is removed at once and never touched.
+#[cfg(unix)]
+pub fn can_map(bytes: usize) -> bool {
+    if bytes == 0 {
+        return true;
+    }
+    // SAFETY: a fresh private anonymous mapping, no fixed address; it is only unmapped, never
+    // read or written.
+    unsafe {
+        let p = libc::mmap(
+            std::ptr::null_mut(),
+            bytes,
+            libc::PROT_READ | libc::PROT_WRITE,
+            libc::MAP_PRIVATE | libc::MAP_ANONYMOUS,
+            -1,
+            0,
+        );
+        if p == libc::MAP_FAILED {
+            return false;
+        }
+        libc::munmap(p, bytes);
+    }
+    true
+}
+
+/// Elsewhere the probe is a fallible reservation through the global allocator.
+#[cfg(not(unix))]
+pub fn can_map(bytes: usize) -> bool {
+    Vec::<u8>::new().try_reserve_exact(bytes).is_ok()
 }
 
 #[cfg(test)]

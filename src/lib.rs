@@ -23,6 +23,7 @@ pub mod motion;
 pub mod multipole;
 pub mod plot;
 pub mod report;
+pub mod resources;
 pub mod sim;
 
 // The C boundaries (FMI 2.0 / 3.0 and the native accpot_* API) over `sim`.

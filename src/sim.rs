@@ -375,6 +375,7 @@ impl Simulation {
     /// Validate the configuration, build the geometry and evaluate the outputs at t = 0.
     pub fn new(config: Config) -> Result<Self> {
         config.validate()?;
+        crate::resources::ensure_address_space()?;
         let section = Section::from_config(&config)?;
         let fsurf = config.fluid.free_surface;
         let rest = Pose {
@@ -408,12 +409,8 @@ impl Simulation {
                 ));
             }
         }
-        let mut block = FreeSurfaceBlock::new(&fs);
-        if fsurf {
-            let (centre, radius) = Self::expansion_core(&config, &wetted0, &fs);
-            block.set_core(centre, radius);
-        }
-        let block = Arc::new(block);
+        let core = fsurf.then(|| Self::expansion_core(&config, &wetted0, &fs));
+        let block = Arc::new(FreeSurfaceBlock::with_core(&fs, core));
         let nf = fs.len();
         let forcing = config.harmonic_frequencies().fold(0.0, Real::max);
         // The shortest period the step must resolve: of the waves the free surface is sized for,
@@ -1000,6 +997,7 @@ impl Simulation {
     /// Advance to `t_end` in equal internal steps of at most `solver.step`, ending exactly at
     /// `t_end`. On error the simulation is left at the last completed internal step.
     pub fn step_to(&mut self, t_end: f64) -> Result<()> {
+        crate::resources::ensure_address_space()?;
         if !t_end.is_finite() || t_end < self.time {
             return Err(Error::new(
                 ErrorKind::InvalidInput,
