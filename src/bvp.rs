@@ -55,7 +55,7 @@ pub struct FreeSurfaceBlock {
     /// The factorised part of the problem that stays put with the grid (None without nodes
     /// that stay put, or if that part is singular: the whole matrix is then factorised).
     pub fixed: Option<Arc<FixedPart>>,
-    /// The core of the multipole expansion ([`FreeSurfaceBlock::set_core`]).
+    /// The core of the multipole expansion ([`FreeSurfaceBlock::with_core`]).
     core: Option<Expansion>,
 }
 
@@ -86,7 +86,7 @@ pub struct FixedPart {
     far: Option<FarField>,
 }
 
-/// With a core ([`FreeSurfaceBlock::set_core`]) the fixed set holds only the nodes at least
+/// With a core ([`FreeSurfaceBlock::with_core`]) the fixed set holds only the nodes at least
 /// [`crate::multipole::FAR_RATIO`] core radii from its centre (the nearer ones join the changing
 /// set), and they see the changing sources that move (the body panels, the sources of the nodes
 /// that follow the waterline; all within the core) through the multipole expansion: those
@@ -129,6 +129,28 @@ struct FarField {
 }
 
 impl FarField {
+    /// A matrix over the changing set's columns from one over Z's columns (body panels, then the
+    /// expanded nodes) and one over the still nodes.
+    fn changing_columns(
+        &self,
+        nb: usize,
+        moving: usize,
+        zcols: MatRef<'_, Real>,
+        still: MatRef<'_, Real>,
+    ) -> Mat<Real> {
+        let mut out = Mat::<Real>::zeros(zcols.nrows(), nb + moving);
+        for j in 0..nb {
+            out.col_mut(j).copy_from(zcols.col(j));
+        }
+        for (e, &k) in self.expanded.iter().enumerate() {
+            out.col_mut(nb + k).copy_from(zcols.col(nb + e));
+        }
+        for (r, &k) in self.still.iter().enumerate() {
+            out.col_mut(nb + k).copy_from(still.col(r));
+        }
+        out
+    }
+
     #[allow(clippy::too_many_arguments)]
     fn new(
         exp: Expansion,
@@ -189,13 +211,8 @@ impl FarField {
                 psi_src[(r, c)] = a[c];
             }
         }
-        let prod = |a: MatRef<'_, Real>, b: MatRef<'_, Real>| {
-            let mut o = Mat::<Real>::zeros(a.nrows(), b.ncols());
-            matmul(o.as_mut(), Accum::Replace, a, b, 1.0, Par::Seq);
-            o
-        };
-        let k = prod(psi_src.transpose(), x.get(0..m, ..));
-        let k_still = prod(psi_src.transpose(), still_w.get(0..m, ..));
+        let k = product(psi_src.transpose(), x.get(0..m, ..));
+        let k_still = product(psi_src.transpose(), still_w.get(0..m, ..));
         let a_still = Mat::<Real>::from_fn(still.len(), m + 1, |r, c| {
             if c < m {
                 g[(moving[still[r]], fixed[c])]
@@ -203,8 +220,8 @@ impl FarField {
                 1.0
             }
         });
-        let ax = prod(a_still.as_ref(), x.as_ref());
-        let aw = prod(a_still.as_ref(), still_w.as_ref());
+        let ax = product(a_still.as_ref(), x.as_ref());
+        let aw = product(a_still.as_ref(), still_w.as_ref());
         Self {
             exp,
             expanded,
@@ -350,8 +367,10 @@ impl FreeSurfaceBlock {
         Self::with_core(fs, None)
     }
 
-    /// Compute the block of a grid, with the far field of `core` = (centre, radius) (see
-    /// [`FreeSurfaceBlock::set_core`]).
+    /// Compute the block of a grid. With `core` = (centre, radius), the influence of everything
+    /// within `radius` of `centre` reaches the fixed nodes at least twice as far through the
+    /// multipole expansion ([`crate::multipole`]); a step whose body or moving sources leave the
+    /// core is assembled without it.
     pub fn with_core(fs: &FreeSurfaceGrid, core: Option<(Vec2, Real)>) -> Self {
         let core = core.map(|(centre, radius)| Expansion { centre, radius });
         let n = fs.len();
@@ -391,24 +410,6 @@ impl FreeSurfaceBlock {
             nodes,
             fixed,
             core,
-        }
-    }
-
-    /// Carry the influence of everything within `radius` of `centre` to the fixed nodes at
-    /// least twice as far through the multipole expansion ([`crate::multipole`]). A step whose
-    /// body or moving sources leave the core is assembled without it.
-    pub fn set_core(&mut self, centre: Vec2, radius: Real) {
-        self.core = Some(Expansion { centre, radius });
-        let key = self.fixed.as_ref().map(|f| f.key.clone());
-        if let Some(moving) = key {
-            self.fixed = FixedPart::new(
-                &self.g,
-                &self.nodes,
-                &self.sources,
-                moving,
-                self.core.as_ref(),
-            )
-            .map(Arc::new);
         }
     }
 
@@ -555,22 +556,14 @@ impl Fc {
                 for j in 0..z.ncols() {
                     yz[(m, j)] = z[(0, j)];
                 }
-                let mut a = Mat::<Real>::zeros(m + 1, nb + fixed.moving.len());
-                for j in 0..nb {
-                    a.col_as_slice_mut(j).copy_from_slice(yz.col_as_slice(j));
-                }
-                for (c, &k) in far.expanded.iter().enumerate() {
-                    a.col_as_slice_mut(nb + k)
-                        .copy_from_slice(yz.col_as_slice(nb + c));
-                }
-                for &k in &far.still {
-                    let col = a.col_as_slice_mut(nb + k);
-                    for (r, &i) in fixed.fixed.iter().enumerate() {
-                        col[r] = block.g[(i, fixed.moving[k])];
+                let still = Mat::<Real>::from_fn(m + 1, far.still.len(), |r, c| {
+                    if r < m {
+                        block.g[(fixed.fixed[r], fixed.moving[far.still[c]])]
+                    } else {
+                        1.0
                     }
-                    col[m] = 1.0;
-                }
-                a
+                });
+                far.changing_columns(nb, fixed.moving.len(), yz.as_ref(), still.as_ref())
             }
         }
     }
@@ -597,33 +590,9 @@ impl Cf {
                     .expect("an expanded block has a far field");
                 let m = fixed.fixed.len();
                 let k = y.ncols();
-                let mut v = Mat::<Real>::zeros(far.psi_src.ncols(), k);
-                matmul(
-                    v.as_mut(),
-                    Accum::Replace,
-                    far.psi_src.transpose(),
-                    y.get(0..m, ..),
-                    1.0,
-                    Par::Seq,
-                );
-                let mut nv = Mat::<Real>::zeros(n.nrows(), k);
-                matmul(
-                    nv.as_mut(),
-                    Accum::Replace,
-                    n.as_ref(),
-                    v.as_ref(),
-                    1.0,
-                    Par::Seq,
-                );
-                let mut sv = Mat::<Real>::zeros(far.still.len(), k);
-                matmul(
-                    sv.as_mut(),
-                    Accum::Replace,
-                    far.a_still.as_ref(),
-                    y,
-                    1.0,
-                    Par::Seq,
-                );
+                let v = product(far.psi_src.transpose(), y.get(0..m, ..));
+                let nv = product(n.as_ref(), v.as_ref());
+                let sv = product(far.a_still.as_ref(), y);
                 for c in 0..k {
                     for i in 0..nb {
                         rc[(i, c)] -= nv[(i, c)];
@@ -649,15 +618,7 @@ impl Cf {
                     .as_ref()
                     .expect("an expanded block has a far field");
                 let m = fixed.fixed.len();
-                let mut nps = Mat::<Real>::zeros(n.nrows(), m);
-                matmul(
-                    nps.as_mut(),
-                    Accum::Replace,
-                    n.as_ref(),
-                    far.psi_src.transpose(),
-                    1.0,
-                    Par::Seq,
-                );
+                let nps = product(n.as_ref(), far.psi_src.transpose());
                 let mut a = Mat::<Real>::zeros(nb + fixed.moving.len(), m + 1);
                 for c in 0..m {
                     for i in 0..nb {
@@ -786,28 +747,13 @@ impl Bvp {
                             .far
                             .as_ref()
                             .expect("an expanded block has a far field");
-                        let mut xz = Mat::<Real>::zeros(far.x.nrows(), z.ncols());
-                        matmul(
-                            xz.as_mut(),
-                            Accum::Replace,
-                            far.x.as_ref(),
-                            z.as_ref(),
-                            1.0,
-                            Par::Seq,
-                        );
-                        let mut w = Mat::<Real>::zeros(far.x.nrows(), nb + fixed.moving.len());
-                        for j in 0..nb {
-                            w.col_as_slice_mut(j).copy_from_slice(xz.col_as_slice(j));
-                        }
-                        for (c, &k) in far.expanded.iter().enumerate() {
-                            w.col_as_slice_mut(nb + k)
-                                .copy_from_slice(xz.col_as_slice(nb + c));
-                        }
-                        for (c, &k) in far.still.iter().enumerate() {
-                            w.col_as_slice_mut(nb + k)
-                                .copy_from_slice(far.still_w.col_as_slice(c));
-                        }
-                        w
+                        let xz = product(far.x.as_ref(), z.as_ref());
+                        far.changing_columns(
+                            nb,
+                            fixed.moving.len(),
+                            xz.as_ref(),
+                            far.still_w.as_ref(),
+                        )
                     }
                 };
                 let p = match (&a_cf, &a_fc) {
@@ -1117,33 +1063,9 @@ impl Bvp {
                     .as_ref()
                     .expect("a split operator has a far field");
                 let k = sigma.ncols();
-                let mut d = Mat::<Real>::zeros(direct.nrows(), k);
-                matmul(
-                    d.as_mut(),
-                    Accum::Replace,
-                    direct.as_ref(),
-                    sigma,
-                    1.0,
-                    Par::Seq,
-                );
-                let mut mom = Mat::<Real>::zeros(moments.nrows(), k);
-                matmul(
-                    mom.as_mut(),
-                    Accum::Replace,
-                    moments.as_ref(),
-                    sigma,
-                    1.0,
-                    Par::Seq,
-                );
-                let mut f = Mat::<Real>::zeros(fixed.fixed.len(), k);
-                matmul(
-                    f.as_mut(),
-                    Accum::Replace,
-                    far.psi_z.as_ref(),
-                    mom.as_ref(),
-                    1.0,
-                    Par::Seq,
-                );
+                let d = product(direct.as_ref(), sigma);
+                let mom = product(moments.as_ref(), sigma);
+                let f = product(far.psi_z.as_ref(), mom.as_ref());
                 for c in 0..k {
                     for (r, &i) in fixed.moving.iter().enumerate() {
                         out[(i, c)] = d[(r, c)];
@@ -1393,30 +1315,13 @@ fn schur_of_expanded(
         .as_ref()
         .expect("an expanded block has a far field");
     let m = fixed.fixed.len();
-    let c = s.ncols();
-    let t = far.k.nrows();
-    let prod = |a: MatRef<'_, Real>, b: MatRef<'_, Real>| {
-        let mut o = Mat::<Real>::zeros(a.nrows(), b.ncols());
-        matmul(o.as_mut(), Accum::Replace, a, b, 1.0, Par::Seq);
-        o
-    };
-    // Column j of the changing set: its column of Z, or its still column.
-    let kz = prod(far.k.as_ref(), z.as_ref());
-    let mut p = Mat::<Real>::zeros(t, c);
-    for j in 0..nb {
-        p.col_as_slice_mut(j).copy_from_slice(kz.col_as_slice(j));
-    }
-    for (e, &j) in far.expanded.iter().enumerate() {
-        p.col_as_slice_mut(nb + j)
-            .copy_from_slice(kz.col_as_slice(nb + e));
-    }
-    for (r, &j) in far.still.iter().enumerate() {
-        p.col_as_slice_mut(nb + j)
-            .copy_from_slice(far.k_still.col_as_slice(r));
-    }
-    let np = prod(n.as_ref(), p.as_ref());
-    let axz = prod(far.ax.as_ref(), z.as_ref());
-    for j in 0..c {
+    let moving = fixed.moving.len();
+    let kz = product(far.k.as_ref(), z.as_ref());
+    let p = far.changing_columns(nb, moving, kz.as_ref(), far.k_still.as_ref());
+    let np = product(n.as_ref(), p.as_ref());
+    let axz = product(far.ax.as_ref(), z.as_ref());
+    let still_rows = far.changing_columns(nb, moving, axz.as_ref(), far.aw.as_ref());
+    for j in 0..s.ncols() {
         let col = s.col_as_slice_mut(j);
         let npj = np.col_as_slice(j);
         for i in 0..nb {
@@ -1425,35 +1330,18 @@ fn schur_of_expanded(
         for (e, &r) in far.expanded.iter().enumerate() {
             col[nb + r] -= npj[nb + e] + w[(m, j)];
         }
-    }
-    // The still rows: columns of Z, then the still columns.
-    let zcol_of = |j: usize| -> Option<usize> {
-        if j < nb {
-            Some(j)
-        } else {
-            far.zcol[j - nb].map(|e| nb + e)
-        }
-    };
-    for j in 0..c {
-        let col = s.col_as_slice_mut(j);
-        match zcol_of(j) {
-            Some(zc) => {
-                for (r, &i) in far.still.iter().enumerate() {
-                    col[nb + i] -= axz[(r, zc)];
-                }
-            }
-            None => {
-                let sc = far
-                    .still
-                    .binary_search(&(j - nb))
-                    .expect("a changing column is expanded or still");
-                for (r, &i) in far.still.iter().enumerate() {
-                    col[nb + i] -= far.aw[(r, sc)];
-                }
-            }
+        for (r, &i) in far.still.iter().enumerate() {
+            col[nb + i] -= still_rows[(r, j)];
         }
     }
     p
+}
+
+/// `a b`, on the calling thread.
+fn product(a: MatRef<'_, Real>, b: MatRef<'_, Real>) -> Mat<Real> {
+    let mut o = Mat::<Real>::zeros(a.nrows(), b.ncols());
+    matmul(o.as_mut(), Accum::Replace, a, b, 1.0, Par::Seq);
+    o
 }
 
 /// A partial-pivoting LU factorisation computed and applied on the calling thread.
