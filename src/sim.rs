@@ -997,7 +997,6 @@ impl Simulation {
     /// Advance to `t_end` in equal internal steps of at most `solver.step`, ending exactly at
     /// `t_end`. On error the simulation is left at the last completed internal step.
     pub fn step_to(&mut self, t_end: f64) -> Result<()> {
-        crate::resources::ensure_address_space()?;
         if !t_end.is_finite() || t_end < self.time {
             return Err(Error::new(
                 ErrorKind::InvalidInput,
@@ -1103,6 +1102,9 @@ impl Simulation {
 
     /// Build the geometry and the factorised problem for the body at `kin`.
     pub fn build_geometry(&mut self, kin: Kinematics) -> Result<Geometry> {
+        // Every step, new input and restore factorises here, possibly in a thread that has not
+        // yet reserved faer's buffers.
+        crate::resources::ensure_address_space()?;
         let t0 = Instant::now();
         let pose = Pose {
             origin: kin.origin,
