@@ -3,8 +3,8 @@
 //!
 //! On each side of the body: uniform spacing `dx` out to `fs_wavelengths` wavelengths, then a
 //! beach of `beach_wavelengths` wavelengths whose spacing grows geometrically by `beach_growth`
-//! per node and whose damping rate rises smoothly from 0 to `beach_strength * sigma` (a cosine
-//! ramp). Beyond the beach a coarse far field of `far` metres, its spacing growing by
+//! per node and whose damping rate rises smoothly from 0 to `beach_strength * sigma` (the septic
+//! smoothstep [`beach_profile`], whose first three derivatives vanish at both ends). Beyond the beach a coarse far field of `far` metres, its spacing growing by
 //! [`FAR_GROWTH`] per node and fully damped, carries the non-radiating near field of the body's
 //! flow (which decays only algebraically in deep water) far from the body for a few nodes; cut
 //! off at the beach instead, the truncation shifts the small radiation damping of a deep box in
@@ -74,6 +74,19 @@ pub struct FreeSurfaceGrid {
     pub rest_height: Vec<Real>,
 }
 
+/// The beach's damping profile over its length, `xi` from 0 at its start to 1 at its end: the
+/// septic smoothstep `35 xi^4 - 84 xi^5 + 70 xi^6 - 20 xi^7`, clamped to \[0, 1] outside.
+///
+/// A wave reflects from where the damping rate's derivatives jump; with the first three of
+/// them zero at both ends the reflection is far below that of a cosine profile (whose second
+/// derivative jumps): in the forced semicircle's steady state the beach's share of the heave
+/// force amplitude fell from 8.5e-4 to 2.6e-5 with the same beach of four wavelengths
+/// (`docs/method.md`, "The beach").
+pub fn beach_profile(xi: Real) -> Real {
+    let x = xi.clamp(0.0, 1.0);
+    x * x * x * x * (35.0 + x * (-84.0 + x * (70.0 - 20.0 * x)))
+}
+
 impl FreeSurfaceGrid {
     /// A grid with nodes left of `y_left` and right of `y_right` (the waterline points at rest;
     /// equal for a submerged body, where the grid is continuous).
@@ -114,8 +127,7 @@ impl FreeSurfaceGrid {
             if dist <= start {
                 0.0
             } else {
-                let xi = ((dist - start) / spec.beach).min(1.0);
-                spec.nu_max * 0.5 * (1.0 - (std::f64::consts::PI * xi).cos())
+                spec.nu_max * beach_profile((dist - start) / spec.beach)
             }
         };
         let n = d.len();
@@ -294,6 +306,26 @@ fn carry(y: &[Real], v: &[Real], yq: Real) -> Real {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn beach_profile_rises_monotonically_and_flat_at_both_ends() {
+        assert_eq!(beach_profile(-1.0), 0.0);
+        assert_eq!(beach_profile(0.0), 0.0);
+        assert!((beach_profile(0.5) - 0.5).abs() < 1e-15);
+        assert!((beach_profile(1.0) - 1.0).abs() < 1e-15);
+        assert_eq!(beach_profile(2.0), 1.0);
+        let mut last = 0.0;
+        for k in 1..=1000 {
+            let v = beach_profile(k as Real / 1000.0);
+            assert!(v > last, "not rising at {k}");
+            last = v;
+        }
+        // Fourth-order contact at both ends: the first three derivatives vanish.
+        for h in [1e-2, 1e-3] {
+            assert!((beach_profile(h) / (35.0 * h.powi(4)) - 1.0).abs() < 3.0 * h);
+            assert!(((1.0 - beach_profile(1.0 - h)) / (35.0 * h.powi(4)) - 1.0).abs() < 3.0 * h);
+        }
+    }
 
     #[test]
     fn layout_is_symmetric_and_graded() {
