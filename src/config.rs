@@ -235,14 +235,14 @@ pub struct MeshParams {
     /// the box 1.8% high, docs/method.md); range \[0.5, 100].
     pub fs_wavelengths: f64,
     /// `mesh.beach_wavelengths`: length of the stretched, damped outer free surface (the beach)
-    /// on each side, in wavelengths of the longest wave; default 4; range \[0.5, 100].
+    /// on each side, in wavelengths of the longest wave; default 8; range \[0.5, 100].
     pub beach_wavelengths: f64,
     /// `mesh.far_field_wavelengths`: length of the coarse, fully damped far field beyond the
     /// beach on each side (spacing growing by 1.2 per node, so it costs a few nodes), in
     /// wavelengths of the longest wave; it carries the body's non-radiating near field, which
     /// decays only algebraically; default 32; range \[0, 1000].
     pub far_field_wavelengths: f64,
-    /// `mesh.beach_growth`: ratio of successive node spacings in the beach; default 1.08;
+    /// `mesh.beach_growth`: ratio of successive node spacings in the beach; default 1.04;
     /// range \[1, 1.5].
     pub beach_growth: f64,
     /// `mesh.beach_strength`: peak damping rate of the beach over the wave frequency;
@@ -385,9 +385,9 @@ impl Default for Config {
                 body_panels: 150,
                 fs_nodes_per_wavelength: 25.0,
                 fs_wavelengths: 8.0,
-                beach_wavelengths: 4.0,
+                beach_wavelengths: 8.0,
                 far_field_wavelengths: 32.0,
-                beach_growth: 1.08,
+                beach_growth: 1.04,
                 beach_strength: 1.0,
                 desingularisation: 3.0,
                 fs_refinement: 10.0,

@@ -270,7 +270,9 @@ fn heave_damping_matches_the_fitted_radiated_wave() {
     // checks it independently of the force (the first free-surface node at half a spacing gave
     // +5.7% here, first order in the spacing; docs/method.md). The fit takes three wavelengths
     // from 35 m out after 50 periods, when the start-up's slower components, which come back
-    // from the beach, have left them (after 30 periods the fit residual was still 1.3e-3).
+    // from the beach, have left them (after 30 periods the fit residual was still 1.3e-3). The
+    // incoming wave is what the beach reflects: 5.6e-6 (box) and 5.0e-6 (semicircle) of the
+    // outgoing one with the smoothstep profile, 1.8e-3 and 2.0e-3 with a cosine profile.
     for (shape, name, tol) in [
         (SectionShape::Box, "box", 0.01),
         (SectionShape::Circle, "semicircle", 0.005),
@@ -285,7 +287,7 @@ fn heave_damping_matches_the_fitted_radiated_wave() {
             res < 1e-3,
             "{name}: the fit does not describe the free surface: {res}"
         );
-        assert!(refl < 5e-3, "{name}: the beach reflects {refl}");
+        assert!(refl < 5e-5, "{name}: the beach reflects {refl}");
         assert!((b / b_ref - 1.0).abs() < tol, "{name}: {b} vs {b_ref}");
     }
 }
