@@ -994,9 +994,16 @@ impl Simulation {
         Ok(())
     }
 
-    /// Advance to `t_end` in equal internal steps of at most `solver.step`, ending exactly at
-    /// `t_end`. On error the simulation is left at the last completed internal step.
+    /// Advance to `t_end` in equal internal steps of at most `solver.step` (longer by at most
+    /// the round-off of the two times), ending exactly at `t_end`. On error the simulation is left at the last completed internal step.
     pub fn step_to(&mut self, t_end: f64) -> Result<()> {
+        self.step_to_within(t_end, 0.0)
+    }
+
+    /// [`Simulation::step_to`] for an end time known only to within `round_off` seconds (a
+    /// master's time less its start time): a span that exceeds a whole number of steps by no
+    /// more than that is not given an extra step.
+    pub(crate) fn step_to_within(&mut self, t_end: f64, round_off: f64) -> Result<()> {
         if !t_end.is_finite() || t_end < self.time {
             return Err(Error::new(
                 ErrorKind::InvalidInput,
@@ -1010,8 +1017,12 @@ impl Simulation {
         if span <= 1e-12 * (1.0 + self.time.abs()) {
             return Ok(());
         }
+        // A span longer than `solver.step` by no more than the rounding of the two times (the
+        // master's times grow; their difference carries their round-off, 1e-12 of the step by
+        // t = 4000 s at 0.2 s) is one step, not two of half the length.
         let h = self.step;
-        let n = (span / h * (1.0 - 1e-12)).ceil().max(1.0) as usize;
+        let slack = 1e-12 * h + 8.0 * f64::EPSILON * (t_end.abs() + self.time.abs()) + round_off;
+        let n = ((span - slack) / h).ceil().max(1.0) as usize;
         let t0 = self.time;
         for k in 1..=n {
             let t = if k == n {

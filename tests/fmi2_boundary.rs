@@ -708,6 +708,41 @@ fn the_simulation_clock_starts_at_the_start_time_and_stops_at_the_stop_time() {
 }
 
 #[test]
+fn communication_steps_from_a_large_start_time_are_not_split() {
+    // The master's times less the start time carry the round-off of 1e5 s (1.5e-11 s, 7e-11 of
+    // the step): each communication step of one internal step's length stays one internal step,
+    // so the run equals the library's from t = 0 to round-off in the times (a split step would
+    // change the free surface's integration by its truncation error).
+    let start = 1e5;
+    let f = Fmu::new();
+    let mut sim = Simulation::new(Config::default()).unwrap();
+    let h = sim.step();
+    unsafe {
+        assert_eq!(
+            fmi2SetupExperiment(f.c, fmi2False, 0.0, start, fmi2False, 0.0),
+            fmi2OK
+        );
+        assert_eq!(fmi2EnterInitializationMode(f.c), fmi2OK);
+        assert_eq!(fmi2ExitInitializationMode(f.c), fmi2OK);
+        for k in 0..60 {
+            let t = start + k as f64 * h;
+            assert_eq!(fmi2DoStep(f.c, t, h, fmi2True), fmi2OK);
+        }
+    }
+    sim.step_to(60.0 * h).unwrap();
+    let (a, b) = (f.outputs(), library_outputs(&sim));
+    let scale = b.iter().fold(0.0_f64, |m, v| m.max(v.abs()));
+    let worst = a
+        .iter()
+        .zip(&b)
+        .fold(0.0_f64, |m, (x, y)| m.max((x - y).abs()));
+    assert!(
+        worst < 1e-10 * scale,
+        "FMU and library differ by {worst:e} (scale {scale:e})"
+    );
+}
+
+#[test]
 fn debug_logging_categories_are_checked() {
     let f = Fmu::new();
     unsafe {

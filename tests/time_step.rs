@@ -43,6 +43,33 @@ fn the_default_step_is_twenty_per_period_and_beyond_the_explicit_limit() {
 }
 
 #[test]
+fn equal_communication_steps_stay_single_internal_steps_at_large_times() {
+    // A master stepping by `solver.step` to growing times: each communication step is one
+    // internal step, also where the times' round-off exceeds 1e-12 of the step (beyond about
+    // t = 4000 s at 0.2 s, where every other one used to be split into two half steps). The
+    // unbounded fluid keeps the 30000 steps (5900 s) cheap.
+    let mut c = Config::default();
+    c.fluid.free_surface = false;
+    c.mesh.body_panels = 16;
+    let mut s = Simulation::new(c).unwrap();
+    let h = s.step();
+    let n = 30_000;
+    for k in 1..=n {
+        s.step_to(k as f64 * h).unwrap();
+    }
+    assert!(s.time() > 4000.0);
+    assert_eq!(
+        s.profile().steps,
+        n as u64,
+        "internal steps for {n} communication steps"
+    );
+    // A communication step longer than `solver.step` by more than round-off is still split.
+    let t = s.time();
+    s.step_to(t + h * (1.0 + 1e-9)).unwrap();
+    assert_eq!(s.profile().steps, n as u64 + 2);
+}
+
+#[test]
 fn heave_coefficients_beyond_the_explicit_limit_equal_those_of_fine_steps() {
     let c = Config::default();
     let fine = forced_coefficients(&c, Dof::Heave, 7, 80).unwrap();

@@ -547,7 +547,7 @@ impl Instance {
             }
             let sim = self.sim.as_mut().expect("ensured");
             let target = (end - start).max(sim.time());
-            sim.step_to(target)
+            sim.step_to_within(target, 8.0 * f64::EPSILON * (end.abs() + start.abs()))
         })();
         match result {
             Ok(()) => {
