@@ -4,7 +4,7 @@
 //! transient from a drift), the live heap (counted by this program's allocator) and the resident
 //! memory, and the step time at the start and the end.
 //!
-//!     cargo run --release --example soak [-- STEPS]     (default 100000, about 20 minutes)
+//!     cargo run --release --example soak [-- STEPS]     (default 100000, about 10 minutes)
 
 use accpot::{Config, Simulation};
 use std::alloc::{GlobalAlloc, Layout, System};
