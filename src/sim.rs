@@ -995,7 +995,8 @@ impl Simulation {
     }
 
     /// Advance to `t_end` in equal internal steps of at most `solver.step` (longer by at most
-    /// the round-off of the two times), ending exactly at `t_end`. On error the simulation is left at the last completed internal step.
+    /// the round-off of the two times), ending exactly at `t_end`. On error the simulation is
+    /// left at the last completed internal step.
     pub fn step_to(&mut self, t_end: f64) -> Result<()> {
         self.step_to_within(t_end, 0.0)
     }
