@@ -242,6 +242,14 @@ impl FarField {
 }
 
 impl FixedPart {
+    /// The far field of a block whose coefficients are expanded ([`Cf::Expanded`],
+    /// [`Fc::Expanded`] are built only with one).
+    fn far_field(&self) -> &FarField {
+        self.far
+            .as_ref()
+            .expect("an expanded block has a far field")
+    }
+
     /// The moving set of `fs`: the nodes that follow the waterline and those not at their rest
     /// position or source height. A function of the grid alone, so that a run and its restored
     /// copy use the same partition.
@@ -539,10 +547,7 @@ impl Fc {
         match self {
             Fc::Dense(a) => a.clone(),
             Fc::Expanded(z) => {
-                let far = fixed
-                    .far
-                    .as_ref()
-                    .expect("an expanded block has a far field");
+                let far = fixed.far_field();
                 let m = fixed.fixed.len();
                 let mut yz = Mat::<Real>::zeros(m + 1, z.ncols());
                 matmul(
@@ -584,10 +589,7 @@ impl Cf {
                 None
             }
             Cf::Expanded(n) => {
-                let far = fixed
-                    .far
-                    .as_ref()
-                    .expect("an expanded block has a far field");
+                let far = fixed.far_field();
                 let m = fixed.fixed.len();
                 let k = y.ncols();
                 let v = product(far.psi_src.transpose(), y.get(0..m, ..));
@@ -613,10 +615,7 @@ impl Cf {
         match self {
             Cf::Dense(a) => a.clone(),
             Cf::Expanded(n) => {
-                let far = fixed
-                    .far
-                    .as_ref()
-                    .expect("an expanded block has a far field");
+                let far = fixed.far_field();
                 let m = fixed.fixed.len();
                 let nps = product(n.as_ref(), far.psi_src.transpose());
                 let mut a = Mat::<Real>::zeros(nb + fixed.moving.len(), m + 1);
@@ -743,10 +742,7 @@ impl Bvp {
                         w
                     }
                     Fc::Expanded(z) => {
-                        let far = fixed
-                            .far
-                            .as_ref()
-                            .expect("an expanded block has a far field");
+                        let far = fixed.far_field();
                         let xz = product(far.x.as_ref(), z.as_ref());
                         far.changing_columns(
                             nb,
@@ -1310,10 +1306,7 @@ fn schur_of_expanded(
     w: &Mat<Real>,
     s: &mut Mat<Real>,
 ) -> Mat<Real> {
-    let far = fixed
-        .far
-        .as_ref()
-        .expect("an expanded block has a far field");
+    let far = fixed.far_field();
     let m = fixed.fixed.len();
     let moving = fixed.moving.len();
     let kz = product(far.k.as_ref(), z.as_ref());
