@@ -14,19 +14,11 @@
 //! Options after the period count: `--beach-wavelengths L`, `--beach-growth G`,
 //! `--beach-strength S`, `--phase P` (rad, of the heave motion).
 
-use accpot::{Config, Simulation};
+#[path = "support/harmonic.rs"]
+mod harmonic;
 
-/// First-harmonic amplitude of one period of equally spaced samples.
-fn amplitude(f: &[f64]) -> f64 {
-    let n = f.len() as f64;
-    let (mut a, mut b) = (0.0, 0.0);
-    for (j, v) in f.iter().enumerate() {
-        let w = 2.0 * std::f64::consts::PI * (j + 1) as f64 / n;
-        a += v * w.cos();
-        b += v * w.sin();
-    }
-    2.0 / n * a.hypot(b)
-}
+use accpot::{Config, Simulation};
+use harmonic::amplitude;
 
 /// Heave force amplitude of every period of a run of `periods` periods.
 fn run(c: Config, periods: usize) -> Vec<f64> {

@@ -6,7 +6,11 @@
 //!
 //!     cargo run --release --example soak [-- STEPS]     (default 100000, about 10 minutes)
 
+#[path = "support/harmonic.rs"]
+mod harmonic;
+
 use accpot::{Config, Simulation};
+use harmonic::amplitude;
 use std::alloc::{GlobalAlloc, Layout, System};
 use std::sync::atomic::{AtomicIsize, AtomicUsize, Ordering};
 use std::time::Instant;
@@ -41,18 +45,6 @@ fn rss_kb() -> u64 {
                 .and_then(|l| l.split_whitespace().nth(1)?.parse().ok())
         })
         .unwrap_or(0)
-}
-
-/// First-harmonic amplitude of one period of equally spaced samples.
-fn amplitude(f: &[f64]) -> f64 {
-    let n = f.len() as f64;
-    let (mut a, mut b) = (0.0, 0.0);
-    for (j, v) in f.iter().enumerate() {
-        let w = 2.0 * std::f64::consts::PI * (j + 1) as f64 / n;
-        a += v * w.cos();
-        b += v * w.sin();
-    }
-    2.0 / n * a.hypot(b)
 }
 
 fn main() {
