@@ -28,8 +28,9 @@
 
 use crate::error::{Error, Result};
 use crate::math::Real;
-use faer::Mat;
-use faer::linalg::solvers::{PartialPivLu, Solve};
+use faer::linalg::matmul::matmul;
+use faer::linalg::solvers::Solve;
+use faer::{Accum, Mat, MatMut, MatRef, Par};
 use std::sync::Arc;
 
 /// The operator `L0` of the free surface at the initial pose.
@@ -44,14 +45,23 @@ pub struct FrozenOperator {
 /// `J0 = I - h/2 L0 + h^2/12 L0^2` for one step length, in block form
 /// `J0 = [[A, B], [C, A]]` with `A = diag(alpha) - h^2/12 g D`,
 /// `B = -(h/2 D + h^2/12 (N D + D N))` and `C = diag(gamma)`, `gamma = g (h/2 + h^2/6 N)`: it is
-/// solved through the node-sized Schur complement `S = B - A C^-1 A` (factorised), two products
-/// with `D` and the diagonals, which keeps the working set to two node-sized matrices.
+/// solved through the node-sized Schur complement `S = B - A C^-1 A`,
+///
+/// ```text
+/// x2 = S^-1 (r1 - A C^-1 r2),   x1 = C^-1 (r2 - A x2),
+/// ```
+///
+/// with `E = S^-1 [I | -A C^-1]` formed once (an LU of S solved for those columns): a solve is
+/// then two matrix-vector products (E, and D in `A x2`) instead of two products with `D` and two
+/// triangular solves. `J0` only preconditions the iteration: the round-off of the explicit
+/// inverse is corrected by the next correction, as any error of the iterate is.
 pub struct FrozenJacobian {
     h: Real,
     op: Arc<FrozenOperator>,
     alpha: Vec<Real>,
     gamma: Vec<Real>,
-    schur: PartialPivLu<Real>,
+    /// `E = S^-1 [I | -A C^-1]` (nodes x 2 nodes).
+    e: Mat<Real>,
 }
 
 impl std::fmt::Debug for FrozenJacobian {
@@ -84,17 +94,18 @@ impl FrozenOperator {
         self.nu.is_empty()
     }
 
-    /// `D x`, column by column (the matrix stays in cache; faster here than a general product).
+    /// `D x`.
     fn d_times(&self, x: &[Real]) -> Vec<Real> {
         let n = self.len();
         let mut z = vec![0.0; n];
-        for (k, &p) in x.iter().enumerate() {
-            if p != 0.0 {
-                for (zi, dik) in z.iter_mut().zip(self.d.col_as_slice(k)) {
-                    *zi += dik * p;
-                }
-            }
-        }
+        matmul(
+            MatMut::from_column_major_slice_mut(&mut z, n, 1),
+            Accum::Replace,
+            self.d.as_ref(),
+            MatRef::from_column_major_slice(x, n, 1),
+            1.0,
+            Par::Seq,
+        );
         z
     }
 
@@ -127,21 +138,28 @@ impl FrozenJacobian {
         });
         let ac = Mat::<Real>::from_fn(n, n, |i, k| am[(i, k)] / gamma[k]);
         let mut schur = Mat::<Real>::from_fn(n, n, |i, k| -(a + b * (nu[i] + nu[k])) * d[(i, k)]);
-        faer::linalg::matmul::matmul(
+        matmul(
             schur.as_mut(),
-            faer::Accum::Add,
+            Accum::Add,
             ac.as_ref(),
             am.as_ref(),
             -1.0,
-            faer::Par::Seq,
+            Par::Seq,
         );
-        let schur = schur.partial_piv_lu();
+        let rhs = Mat::<Real>::from_fn(n, 2 * n, |i, k| {
+            if k < n {
+                if i == k { 1.0 } else { 0.0 }
+            } else {
+                -ac[(i, k - n)]
+            }
+        });
+        let e = schur.partial_piv_lu().solve(rhs);
         let j = Self {
             h,
             op,
             alpha,
             gamma,
-            schur,
+            e,
         };
         // A singular J0 (it is not for real, non-negative spectra of D) shows as non-finite output.
         let probe = j.solve(&[vec![1.0; n], vec![1.0; n]]);
@@ -170,11 +188,18 @@ impl FrozenJacobian {
     /// `J0^-1 r` for `r = (zeta part, phi part)`.
     pub fn solve(&self, r: &[Vec<Real>; 2]) -> [Vec<Real>; 2] {
         let n = r[0].len();
-        let u: Vec<Real> = (0..n).map(|i| r[1][i] / self.gamma[i]).collect();
-        let w = self.a_times(&u);
-        let rhs = Mat::<Real>::from_fn(n, 1, |i, _| r[0][i] - w[i]);
-        let x2m = self.schur.solve(rhs);
-        let x2: Vec<Real> = (0..n).map(|i| x2m[(i, 0)]).collect();
+        let mut rr = Vec::with_capacity(2 * n);
+        rr.extend_from_slice(&r[0]);
+        rr.extend_from_slice(&r[1]);
+        let mut x2 = vec![0.0; n];
+        matmul(
+            MatMut::from_column_major_slice_mut(&mut x2, n, 1),
+            Accum::Replace,
+            self.e.as_ref(),
+            MatRef::from_column_major_slice(&rr, 2 * n, 1),
+            1.0,
+            Par::Seq,
+        );
         let v = self.a_times(&x2);
         let x1 = (0..n).map(|i| (r[1][i] - v[i]) / self.gamma[i]).collect();
         [x1, x2]
