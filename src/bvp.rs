@@ -348,15 +348,30 @@ impl FreeSurfaceBlock {
         let sz: Vec<Real> = self.sources.iter().map(|p| p.y).collect();
         let nx: Vec<Real> = self.nodes.iter().map(|p| p.x).collect();
         let nz: Vec<Real> = self.nodes.iter().map(|p| p.y).collect();
-        let (mut g, mut gx, mut gz) = (vec![0.0; n], vec![0.0; n], vec![0.0; n]);
-        for &k in &moved {
-            // Row k: the node moved (G(p_k, y_m) from the sources' side: r -> -r).
-            point_sources(self.nodes[k], &sx, &sz, &mut g, &mut gx, &mut gz);
-            for m in 0..n {
-                self.g[(k, m)] = g[m];
-                self.gz[(k, m)] = -gz[m];
+        let (mut gx, mut gz) = (vec![0.0; n], vec![0.0; n]);
+        // Rows of the moved nodes (G(p_k, y_m) from the sources' side: r -> -r, the same
+        // values), computed first and written column by column: the matrices are column-major.
+        let nm = moved.len();
+        let (mut row_g, mut row_gz) = (vec![0.0; nm * n], vec![0.0; nm * n]);
+        for (r, &k) in moved.iter().enumerate() {
+            point_sources(
+                self.nodes[k],
+                &sx,
+                &sz,
+                &mut row_g[r * n..(r + 1) * n],
+                &mut gx,
+                &mut row_gz[r * n..(r + 1) * n],
+            );
+        }
+        for m in 0..n {
+            let (gc, gzc) = (self.g.col_as_slice_mut(m), self.gz.col_as_slice_mut(m));
+            for (r, &k) in moved.iter().enumerate() {
+                gc[k] = row_g[r * n + m];
+                gzc[k] = -row_gz[r * n + m];
             }
-            // Column k: its source moved.
+        }
+        // Columns of the moved sources.
+        for &k in &moved {
             point_sources(
                 self.sources[k],
                 &nx,

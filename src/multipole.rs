@@ -34,6 +34,8 @@ pub const FAR_RATIO: Real = 2.0;
 /// `C(k, 2n) (h / 2 rho)^2n`: 5e-18 at k = 36, n = 8, h = 0.04 rho (the paper's semicircle has
 /// h = 0.018 rho), and below 1e-27 with 16 points up to h = 0.2 rho.
 const SHORT_PANEL: Real = 0.04;
+/// Points whose powers [`Expansion::add_inner_sum`] computes side by side.
+const BATCH: usize = 8;
 
 /// An expansion about `centre` for sources within `radius` of it.
 #[derive(Debug, Clone, PartialEq)]
@@ -50,16 +52,38 @@ impl Expansion {
 
     /// Adds `w phi_a(q)` to `out[a]`.
     pub fn add_inner(&self, q: Vec2, w: Real, out: &mut [Real]) {
-        let tr = (q.x - self.centre.x) / self.radius;
-        let ti = (q.y - self.centre.y) / self.radius;
-        out[0] += w;
-        let (mut pr, mut pi) = (1.0, 0.0);
-        for k in 1..=ORDER {
-            let r = pr * tr - pi * ti;
-            pi = pr * ti + pi * tr;
-            pr = r;
-            out[2 * k - 1] += w * pr;
-            out[2 * k] += w * pi;
+        self.add_inner_sum(&[(q, w)], out);
+    }
+
+    /// Adds `sum_p w_p phi_a(q_p)` to `out[a]`, the points taken in order (the same sums, bit for
+    /// bit, as [`Expansion::add_inner`] point after point). The powers of the points are carried
+    /// side by side, [`BATCH`] at a time, so their recurrences run in parallel lanes.
+    pub fn add_inner_sum(&self, points: &[(Vec2, Real)], out: &mut [Real]) {
+        for chunk in points.chunks(BATCH) {
+            let m = chunk.len();
+            let (mut tr, mut ti, mut w) = ([0.0; BATCH], [0.0; BATCH], [0.0; BATCH]);
+            for (p, &(q, wp)) in chunk.iter().enumerate() {
+                tr[p] = (q.x - self.centre.x) / self.radius;
+                ti[p] = (q.y - self.centre.y) / self.radius;
+                w[p] = wp;
+            }
+            for &wp in &w[..m] {
+                out[0] += wp;
+            }
+            let (mut pr, mut pi) = ([1.0; BATCH], [0.0; BATCH]);
+            for k in 1..=ORDER {
+                for p in 0..BATCH {
+                    let r = pr[p] * tr[p] - pi[p] * ti[p];
+                    pi[p] = pr[p] * ti[p] + pi[p] * tr[p];
+                    pr[p] = r;
+                }
+                for p in 0..m {
+                    out[2 * k - 1] += w[p] * pr[p];
+                }
+                for p in 0..m {
+                    out[2 * k] += w[p] * pi[p];
+                }
+            }
         }
     }
 
@@ -94,13 +118,14 @@ impl Expansion {
         out.fill(0.0);
         if panel.length > SHORT_PANEL * self.radius {
             let (gx, gw) = RULE16.get_or_init(|| gauss_legendre(16));
-            for (q, _, w) in panel.quadrature(gx, gw) {
-                self.add_inner(q, w, out);
-            }
+            let points: Vec<(Vec2, Real)> = panel
+                .quadrature(gx, gw)
+                .into_iter()
+                .map(|(q, _, w)| (q, w))
+                .collect();
+            self.add_inner_sum(&points, out);
         } else {
-            for &(q, w) in quad.eight_point() {
-                self.add_inner(q, w, out);
-            }
+            self.add_inner_sum(quad.eight_point(), out);
         }
     }
 
