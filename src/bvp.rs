@@ -520,10 +520,74 @@ enum Factors {
         /// With the far field, `Psi_s^T F^-1 A_fc`.
         p: Option<Mat<Real>>,
         /// F^-1 A_fc.
-        w: Mat<Real>,
+        w: Coupling,
         /// A_cc - A_cf F^-1 A_fc.
         schur: Lu,
     },
+}
+
+/// `W = F^-1 A_fc`, dense or, with the far field, as `[(F^-1 Y) Z | W_still]` in the columns of
+/// Z and of the still nodes ([`FarField`]): a solve applies the two factors (as many entries as
+/// W itself) and W is never formed.
+#[derive(Debug, Clone)]
+enum Coupling {
+    Dense(Mat<Real>),
+    Expanded {
+        /// Z of `A_fc = Y Z`.
+        z: Mat<Real>,
+    },
+}
+
+impl Coupling {
+    /// `y -= W x` (`x` over the changing set, `y` over the fixed set and C).
+    fn sub_times(&self, fixed: &FixedPart, nb: usize, x: MatRef<'_, Real>, y: MatMut<'_, Real>) {
+        match self {
+            Coupling::Dense(w) => matmul(y, Accum::Add, w.as_ref(), x, -1.0, Par::Seq),
+            Coupling::Expanded { z } => {
+                let far = fixed.far_field();
+                let k = x.ncols();
+                let xz = Mat::<Real>::from_fn(z.ncols(), k, |j, c| {
+                    if j < nb {
+                        x[(j, c)]
+                    } else {
+                        x[(nb + far.expanded[j - nb], c)]
+                    }
+                });
+                let xs = Mat::<Real>::from_fn(far.still.len(), k, |r, c| x[(nb + far.still[r], c)]);
+                let zx = product(z.as_ref(), xz.as_ref());
+                let mut y = y;
+                matmul(
+                    y.as_mut(),
+                    Accum::Add,
+                    far.x.as_ref(),
+                    zx.as_ref(),
+                    -1.0,
+                    Par::Seq,
+                );
+                matmul(
+                    y,
+                    Accum::Add,
+                    far.still_w.as_ref(),
+                    xs.as_ref(),
+                    -1.0,
+                    Par::Seq,
+                );
+            }
+        }
+    }
+}
+
+/// Row `i` of `W = [(F^-1 Y) Z | W_still]` ([`Coupling::Expanded`]).
+fn expanded_row(fixed: &FixedPart, nb: usize, z: &Mat<Real>, i: usize) -> Vec<Real> {
+    let far = fixed.far_field();
+    let xz = product(far.x.get(i..i + 1, ..), z.as_ref());
+    let row = far.changing_columns(
+        nb,
+        fixed.moving.len(),
+        xz.as_ref(),
+        far.still_w.get(i..i + 1, ..),
+    );
+    row.row(0).iter().copied().collect()
 }
 
 /// An assembled, not yet factorised system.
@@ -750,28 +814,29 @@ impl Bvp {
                 a_fc,
             } => {
                 let nb = asm.nb;
-                let w = match &a_fc {
-                    Fc::Dense(a) => {
-                        let mut w = a.clone();
-                        fixed.lu.solve_in_place(w.as_mut());
-                        w
-                    }
-                    Fc::Expanded(z) => {
-                        let far = fixed.far_field();
-                        let xz = product(far.x.as_ref(), z.as_ref());
-                        far.changing_columns(
-                            nb,
-                            fixed.moving.len(),
-                            xz.as_ref(),
-                            far.still_w.as_ref(),
-                        )
-                    }
-                };
-                let p = match (&a_cf, &a_fc) {
+                let (w, p) = match (&a_cf, a_fc) {
                     (Cf::Expanded(n), Fc::Expanded(z)) => {
-                        Some(schur_of_expanded(&fixed, nb, n, z, &w, &mut a_cc))
+                        let wc = expanded_row(&fixed, nb, &z, fixed.fixed.len());
+                        let p = schur_of_expanded(&fixed, nb, n, &z, &wc, &mut a_cc);
+                        (Coupling::Expanded { z }, Some(p))
                     }
-                    _ => {
+                    (_, a_fc) => {
+                        let w = match a_fc {
+                            Fc::Dense(mut w) => {
+                                fixed.lu.solve_in_place(w.as_mut());
+                                w
+                            }
+                            Fc::Expanded(z) => {
+                                let far = fixed.far_field();
+                                let xz = product(far.x.as_ref(), z.as_ref());
+                                far.changing_columns(
+                                    nb,
+                                    fixed.moving.len(),
+                                    xz.as_ref(),
+                                    far.still_w.as_ref(),
+                                )
+                            }
+                        };
                         let a = a_cf.dense(&fixed, nb);
                         matmul(
                             a_cc.as_mut(),
@@ -781,7 +846,7 @@ impl Bvp {
                             -1.0,
                             Par::Seq,
                         );
-                        None
+                        (Coupling::Dense(w), None)
                     }
                 };
                 Factors::Schur {
@@ -1166,14 +1231,7 @@ impl Bvp {
                     );
                     far_v = Some(f);
                 }
-                matmul(
-                    y.as_mut(),
-                    Accum::Add,
-                    w.as_ref(),
-                    rc.as_ref(),
-                    -1.0,
-                    Par::Seq,
-                );
+                w.sub_times(fixed, nb, rc.as_ref(), y.as_mut());
                 for c in 0..ncol {
                     let (xc, rcc, yc) =
                         (x.col_as_slice_mut(c), rc.col_as_slice(c), y.col_as_slice(c));
@@ -1312,17 +1370,16 @@ impl Bvp {
 /// the nodes), with `Psi_s^T F^-1 A_fc = [K Z | K_still]`; the still nodes' rows are
 /// `[(A_still F^-1 Y) Z | A_still W_still]`. Every product is with the small factors. Returns
 /// `P = Psi_s^T F^-1 A_fc` (terms x changing), which gives the fixed sources' potential on the
-/// body in the solves.
+/// body in the solves. `wc` is the row of C of F^-1 A_fc.
 fn schur_of_expanded(
     fixed: &FixedPart,
     nb: usize,
     n: &Mat<Real>,
     z: &Mat<Real>,
-    w: &Mat<Real>,
+    wc: &[Real],
     s: &mut Mat<Real>,
 ) -> Mat<Real> {
     let far = fixed.far_field();
-    let m = fixed.fixed.len();
     let moving = fixed.moving.len();
     let kz = product(far.k.as_ref(), z.as_ref());
     let p = far.changing_columns(nb, moving, kz.as_ref(), far.k_still.as_ref());
@@ -1336,7 +1393,7 @@ fn schur_of_expanded(
             col[i] -= npj[i];
         }
         for (e, &r) in far.expanded.iter().enumerate() {
-            col[nb + r] -= npj[nb + e] + w[(m, j)];
+            col[nb + r] -= npj[nb + e] + wc[j];
         }
         for (r, &i) in far.still.iter().enumerate() {
             col[nb + i] -= still_rows[(r, j)];
