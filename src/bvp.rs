@@ -344,30 +344,21 @@ impl FreeSurfaceBlock {
             self.nodes[k] = Vec2::new(fs.y[k], 0.0);
             self.sources[k] = Vec2::new(fs.y[k], fs.height[k]);
         }
-        let sx: Vec<Real> = self.sources.iter().map(|p| p.x).collect();
-        let sz: Vec<Real> = self.sources.iter().map(|p| p.y).collect();
         let nx: Vec<Real> = self.nodes.iter().map(|p| p.x).collect();
         let nz: Vec<Real> = self.nodes.iter().map(|p| p.y).collect();
         let (mut gx, mut gz) = (vec![0.0; n], vec![0.0; n]);
-        // Rows of the moved nodes (G(p_k, y_m) from the sources' side: r -> -r, the same
-        // values), computed first and written column by column: the matrices are column-major.
+        // Rows of the moved nodes, a column at a time (the matrices are column-major): G and
+        // dG/dz of each source at the moved nodes, the same values as from the nodes' side.
+        let mx: Vec<Real> = moved.iter().map(|&k| self.nodes[k].x).collect();
+        let mz: Vec<Real> = moved.iter().map(|&k| self.nodes[k].y).collect();
         let nm = moved.len();
-        let (mut row_g, mut row_gz) = (vec![0.0; nm * n], vec![0.0; nm * n]);
-        for (r, &k) in moved.iter().enumerate() {
-            point_sources(
-                self.nodes[k],
-                &sx,
-                &sz,
-                &mut row_g[r * n..(r + 1) * n],
-                &mut gx,
-                &mut row_gz[r * n..(r + 1) * n],
-            );
-        }
+        let (mut mg, mut mgx, mut mgz) = (vec![0.0; nm], vec![0.0; nm], vec![0.0; nm]);
         for m in 0..n {
+            point_sources(self.sources[m], &mx, &mz, &mut mg, &mut mgx, &mut mgz);
             let (gc, gzc) = (self.g.col_as_slice_mut(m), self.gz.col_as_slice_mut(m));
             for (r, &k) in moved.iter().enumerate() {
-                gc[k] = row_g[r * n + m];
-                gzc[k] = -row_gz[r * n + m];
+                gc[k] = mg[r];
+                gzc[k] = mgz[r];
             }
         }
         // Columns of the moved sources.
