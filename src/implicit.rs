@@ -34,13 +34,28 @@ use faer::{Accum, Mat, MatMut, MatRef, Par};
 use std::sync::Arc;
 
 /// The operator `L0` of the free surface at the initial pose.
+///
+/// When the grid and the map are symmetric under the mirror `i -> n - 1 - i` (a symmetric
+/// section upright at rest: the free surface laid out alike on both sides), every matrix of the
+/// step commutes with the mirror and splits into its even and odd parts, `x = s + a` with
+/// `s = (x + Mx) / 2`, `a = (x - Mx) / 2`: on the first half of the nodes `D s = (D_ll + D_lm) s`
+/// and `D a = (D_ll - D_lm) a` (`D_lm` the columns of the mirrored nodes, reversed), two blocks
+/// of half the order with half the entries of D between them. The products and the
+/// factorisations of the step then touch half the memory and the Jacobians cost a quarter to
+/// build; in exact arithmetic nothing changes.
 #[derive(Debug)]
 pub struct FrozenOperator {
-    /// The Dirichlet-to-Neumann map, `d[(i, k)]` = `phi_z` at node `i` due to unit `phi` at `k`.
-    d: Mat<Real>,
+    /// The Dirichlet-to-Neumann map, `d[(i, k)]` = `phi_z` at node `i` due to unit `phi` at `k`:
+    /// whole (one block), or its even and odd blocks on the first half of the nodes.
+    blocks: Vec<Mat<Real>>,
+    mirror: bool,
     nu: Vec<Real>,
     g: Real,
 }
+
+/// Relative asymmetry of D (to its largest entry) up to which the mirror split is used: D is
+/// computed from a boundary-value problem, so a symmetric layout gives it symmetric to round-off.
+const MIRROR_TOLERANCE: Real = 1e-10;
 
 /// `J0 = I - h/2 L0 + h^2/12 L0^2` for one step length, in block form
 /// `J0 = [[A, B], [C, A]]` with `A = diag(alpha) - h^2/12 g D`,
@@ -53,14 +68,19 @@ pub struct FrozenOperator {
 ///
 /// with `E = S^-1 [I | -A C^-1]` formed once (an LU of S solved for those columns): a solve is
 /// then two matrix-vector products (E, and D in `A x2`) instead of two products with `D` and two
-/// triangular solves. `J0` only preconditions the iteration: the round-off of the explicit
-/// inverse is corrected by the next correction, as any error of the iterate is.
+/// triangular solves; with the mirror split ([`FrozenOperator`]) one pair per block. `J0` only
+/// preconditions the iteration: the round-off of the explicit inverse is corrected by the next
+/// correction, as any error of the iterate is.
 pub struct FrozenJacobian {
     h: Real,
     op: Arc<FrozenOperator>,
+    /// Per block of the operator: alpha and gamma on its nodes, `E = S^-1 [I | -A C^-1]`.
+    blocks: Vec<JacobianBlock>,
+}
+
+struct JacobianBlock {
     alpha: Vec<Real>,
     gamma: Vec<Real>,
-    /// `E = S^-1 [I | -A C^-1]` (nodes x 2 nodes).
     e: Mat<Real>,
 }
 
@@ -75,10 +95,32 @@ impl std::fmt::Debug for FrozenJacobian {
 impl FrozenOperator {
     /// From the Dirichlet-to-Neumann map `d` (nf x nf), the damping rates and gravity.
     pub fn new(d: Mat<Real>, nu: &[Real], g: Real) -> Self {
-        assert_eq!(d.nrows(), nu.len());
-        assert_eq!(d.ncols(), nu.len());
+        let n = nu.len();
+        assert_eq!(d.nrows(), n);
+        assert_eq!(d.ncols(), n);
+        let scale = (0..n)
+            .flat_map(|k| d.col_as_slice(k).iter().map(|v| v.abs()))
+            .fold(0.0, Real::max);
+        let mirror = n >= 2
+            && n.is_multiple_of(2)
+            && (0..n).all(|i| nu[i] == nu[n - 1 - i])
+            && (0..n).all(|k| {
+                (0..n).all(|i| {
+                    (d[(i, k)] - d[(n - 1 - i, n - 1 - k)]).abs() <= MIRROR_TOLERANCE * scale
+                })
+            });
+        let blocks = if mirror {
+            let h = n / 2;
+            vec![
+                Mat::<Real>::from_fn(h, h, |i, k| d[(i, k)] + d[(i, n - 1 - k)]),
+                Mat::<Real>::from_fn(h, h, |i, k| d[(i, k)] - d[(i, n - 1 - k)]),
+            ]
+        } else {
+            vec![d]
+        };
         Self {
-            d,
+            blocks,
+            mirror,
             nu: nu.to_vec(),
             g,
         }
@@ -94,19 +136,59 @@ impl FrozenOperator {
         self.nu.is_empty()
     }
 
+    /// Whether the operator is kept as its even and odd blocks.
+    pub fn is_mirrored(&self) -> bool {
+        self.mirror
+    }
+
+    /// The parts of `x` on the blocks: `x` itself, or its even and odd parts on the first half
+    /// of the nodes.
+    fn split(&self, x: &[Real]) -> Vec<Vec<Real>> {
+        if !self.mirror {
+            return vec![x.to_vec()];
+        }
+        let n = x.len();
+        let h = n / 2;
+        vec![
+            (0..h).map(|i| 0.5 * (x[i] + x[n - 1 - i])).collect(),
+            (0..h).map(|i| 0.5 * (x[i] - x[n - 1 - i])).collect(),
+        ]
+    }
+
+    /// The inverse of [`FrozenOperator::split`].
+    fn join(&self, mut parts: Vec<Vec<Real>>) -> Vec<Real> {
+        if !self.mirror {
+            return parts.pop().expect("one part");
+        }
+        let (s, a) = (&parts[0], &parts[1]);
+        let h = s.len();
+        let mut x = vec![0.0; 2 * h];
+        for i in 0..h {
+            x[i] = s[i] + a[i];
+            x[2 * h - 1 - i] = s[i] - a[i];
+        }
+        x
+    }
+
+    /// The damping rates on the nodes of a block.
+    fn block_nu(&self) -> &[Real] {
+        if self.mirror {
+            &self.nu[..self.nu.len() / 2]
+        } else {
+            &self.nu
+        }
+    }
+
     /// `D x`.
     fn d_times(&self, x: &[Real]) -> Vec<Real> {
-        let n = self.len();
-        let mut z = vec![0.0; n];
-        matmul(
-            MatMut::from_column_major_slice_mut(&mut z, n, 1),
-            Accum::Replace,
-            self.d.as_ref(),
-            MatRef::from_column_major_slice(x, n, 1),
-            1.0,
-            Par::Seq,
-        );
-        z
+        let parts = self.split(x);
+        let out = self
+            .blocks
+            .iter()
+            .zip(&parts)
+            .map(|(d, p)| times(d.as_ref(), p))
+            .collect();
+        self.join(out)
     }
 
     /// `L0 y`.
@@ -122,47 +204,63 @@ impl FrozenOperator {
     }
 }
 
+/// `a x`.
+fn times(a: MatRef<'_, Real>, x: &[Real]) -> Vec<Real> {
+    let mut z = vec![0.0; a.nrows()];
+    matmul(
+        MatMut::from_column_major_slice_mut(&mut z, a.nrows(), 1),
+        Accum::Replace,
+        a,
+        MatRef::from_column_major_slice(x, a.ncols(), 1),
+        1.0,
+        Par::Seq,
+    );
+    z
+}
+
 impl FrozenJacobian {
     /// Build and factorise `J0` for the step `h`.
     pub fn new(op: Arc<FrozenOperator>, h: Real) -> Result<Self> {
-        let n = op.len();
         let (a, b) = (0.5 * h, h * h / 12.0);
         let g = op.g;
-        let nu = &op.nu;
-        let d = &op.d;
-        let alpha: Vec<Real> = nu.iter().map(|v| 1.0 + a * v + b * v * v).collect();
-        let gamma: Vec<Real> = nu.iter().map(|v| g * (a + 2.0 * b * v)).collect();
-        // A and A C^-1 as matrices, then S = B - (A C^-1) A.
-        let am = Mat::<Real>::from_fn(n, n, |i, k| {
-            (if i == k { alpha[i] } else { 0.0 }) - b * g * d[(i, k)]
-        });
-        let ac = Mat::<Real>::from_fn(n, n, |i, k| am[(i, k)] / gamma[k]);
-        let mut schur = Mat::<Real>::from_fn(n, n, |i, k| -(a + b * (nu[i] + nu[k])) * d[(i, k)]);
-        matmul(
-            schur.as_mut(),
-            Accum::Add,
-            ac.as_ref(),
-            am.as_ref(),
-            -1.0,
-            Par::Seq,
-        );
-        let rhs = Mat::<Real>::from_fn(n, 2 * n, |i, k| {
-            if k < n {
-                if i == k { 1.0 } else { 0.0 }
-            } else {
-                -ac[(i, k - n)]
-            }
-        });
-        let e = schur.partial_piv_lu().solve(rhs);
-        let j = Self {
-            h,
-            op,
-            alpha,
-            gamma,
-            e,
-        };
+        let nu = op.block_nu();
+        let n = nu.len();
+        let blocks = op
+            .blocks
+            .iter()
+            .map(|d| {
+                let alpha: Vec<Real> = nu.iter().map(|v| 1.0 + a * v + b * v * v).collect();
+                let gamma: Vec<Real> = nu.iter().map(|v| g * (a + 2.0 * b * v)).collect();
+                // A and A C^-1 as matrices, then S = B - (A C^-1) A.
+                let am = Mat::<Real>::from_fn(n, n, |i, k| {
+                    (if i == k { alpha[i] } else { 0.0 }) - b * g * d[(i, k)]
+                });
+                let ac = Mat::<Real>::from_fn(n, n, |i, k| am[(i, k)] / gamma[k]);
+                let mut schur =
+                    Mat::<Real>::from_fn(n, n, |i, k| -(a + b * (nu[i] + nu[k])) * d[(i, k)]);
+                matmul(
+                    schur.as_mut(),
+                    Accum::Add,
+                    ac.as_ref(),
+                    am.as_ref(),
+                    -1.0,
+                    Par::Seq,
+                );
+                let rhs = Mat::<Real>::from_fn(n, 2 * n, |i, k| {
+                    if k < n {
+                        if i == k { 1.0 } else { 0.0 }
+                    } else {
+                        -ac[(i, k - n)]
+                    }
+                });
+                let e = schur.partial_piv_lu().solve(rhs);
+                JacobianBlock { alpha, gamma, e }
+            })
+            .collect();
+        let j = Self { h, op, blocks };
         // A singular J0 (it is not for real, non-negative spectra of D) shows as non-finite output.
-        let probe = j.solve(&[vec![1.0; n], vec![1.0; n]]);
+        let nf = j.op.len();
+        let probe = j.solve(&[vec![1.0; nf], vec![1.0; nf]]);
         if probe.iter().flatten().any(|v| !v.is_finite()) {
             return Err(Error::numerical(format!(
                 "the free-surface Newton matrix for the step {h} s is singular: reduce solver.step"
@@ -176,33 +274,27 @@ impl FrozenJacobian {
         self.h
     }
 
-    /// `A x = alpha x - h^2/12 g D x`.
-    fn a_times(&self, x: &[Real]) -> Vec<Real> {
-        let c = self.h * self.h / 12.0 * self.op.g;
-        let dx = self.op.d_times(x);
-        (0..x.len())
-            .map(|i| self.alpha[i] * x[i] - c * dx[i])
-            .collect()
-    }
-
     /// `J0^-1 r` for `r = (zeta part, phi part)`.
     pub fn solve(&self, r: &[Vec<Real>; 2]) -> [Vec<Real>; 2] {
-        let n = r[0].len();
-        let mut rr = Vec::with_capacity(2 * n);
-        rr.extend_from_slice(&r[0]);
-        rr.extend_from_slice(&r[1]);
-        let mut x2 = vec![0.0; n];
-        matmul(
-            MatMut::from_column_major_slice_mut(&mut x2, n, 1),
-            Accum::Replace,
-            self.e.as_ref(),
-            MatRef::from_column_major_slice(&rr, 2 * n, 1),
-            1.0,
-            Par::Seq,
-        );
-        let v = self.a_times(&x2);
-        let x1 = (0..n).map(|i| (r[1][i] - v[i]) / self.gamma[i]).collect();
-        [x1, x2]
+        let op = &self.op;
+        let c = self.h * self.h / 12.0 * op.g;
+        let (r0, r1) = (op.split(&r[0]), op.split(&r[1]));
+        let mut x1 = Vec::with_capacity(self.blocks.len());
+        let mut x2 = Vec::with_capacity(self.blocks.len());
+        for (((blk, d), r0), r1) in self.blocks.iter().zip(&op.blocks).zip(&r0).zip(&r1) {
+            let mut rr = Vec::with_capacity(r0.len() + r1.len());
+            rr.extend_from_slice(r0);
+            rr.extend_from_slice(r1);
+            let y2 = times(blk.e.as_ref(), &rr);
+            // A y2 = alpha y2 - h^2/12 g D y2.
+            let dy = times(d.as_ref(), &y2);
+            let y1 = (0..y2.len())
+                .map(|i| (r1[i] - (blk.alpha[i] * y2[i] - c * dy[i])) / blk.gamma[i])
+                .collect();
+            x1.push(y1);
+            x2.push(y2);
+        }
+        [op.join(x1), op.join(x2)]
     }
 }
 
@@ -304,8 +396,39 @@ mod tests {
             1.0 / (1.0 + (i as Real - k as Real).abs()) + if i == k { 2.0 } else { 0.0 }
         });
         let nu = [0.0, 0.1, 0.3, 0.7, 1.2];
+        matches_the_matrix_polynomial(d, &nu, false);
+    }
+
+    /// The same with a grid and a D symmetric under the mirror (beaches at both ends, D not
+    /// symmetric itself): the operator splits into its even and odd blocks and gives the same
+    /// products and solves; an asymmetry above the tolerance keeps it whole.
+    #[test]
+    fn mirrored_operator_matches_the_matrix_polynomial() {
+        let n = 8;
+        let f = |i: usize, k: usize| {
+            let (x, y) = (i as Real, k as Real);
+            1.0 / (1.0 + (x - y).abs())
+                + 0.05 * (x - 3.5) * (y - 3.5) / 12.0
+                + 0.03 * (x - y) * (x + y - 7.0) / 49.0
+                + if i == k { 2.0 } else { 0.0 }
+        };
+        let d = Mat::<Real>::from_fn(n, n, f);
+        assert!(
+            (d[(1, 2)] - d[(2, 1)]).abs() > 1e-3,
+            "D itself is not symmetric"
+        );
+        let nu = [1.2, 0.3, 0.0, 0.0, 0.0, 0.0, 0.3, 1.2];
+        matches_the_matrix_polynomial(d.clone(), &nu, true);
+        let mut skew = d;
+        skew[(0, 1)] += 1e-6;
+        matches_the_matrix_polynomial(skew, &nu, false);
+    }
+
+    fn matches_the_matrix_polynomial(d: Mat<Real>, nu: &[Real], mirrored: bool) {
+        let n = nu.len();
         let g = 9.81;
-        let op = Arc::new(FrozenOperator::new(d.clone(), &nu, g));
+        let op = Arc::new(FrozenOperator::new(d.clone(), nu, g));
+        assert_eq!(op.is_mirrored(), mirrored);
         let h = 0.37;
         let l = Mat::<Real>::from_fn(2 * n, 2 * n, |r, c| {
             let (bi, i, bk, k) = (r / n, r % n, c / n, c % n);
