@@ -203,8 +203,6 @@ pub struct Geometry {
     /// The unit-acceleration potentials psi_1..3 (eq. 25): they depend on the geometry alone,
     /// so they are solved once per geometry.
     pub psi: [Solution; 3],
-    /// d(psi_i)/dz at the free-surface nodes.
-    pub psi_z: [Vec<Real>; 3],
     /// M* from psi (eq. 27) at the fluid density of the configuration.
     pub added_mass: [[Real; 3]; 3],
 }
@@ -1187,10 +1185,6 @@ impl Simulation {
             )?
             .into_iter();
         let psi: [Solution; 3] = std::array::from_fn(|_| sols.next().expect("three solutions"));
-        let mut dz = bvp
-            .dz_free_surface_many(&[&psi[0], &psi[1], &psi[2]], &block)
-            .into_iter();
-        let psi_z = std::array::from_fn(|_| dz.next().expect("three columns"));
         let bodies = [
             psi[0].body.clone(),
             psi[1].body.clone(),
@@ -1209,7 +1203,6 @@ impl Simulation {
             fs,
             block,
             psi,
-            psi_z,
             added_mass,
         })
     }
@@ -1292,17 +1285,34 @@ impl Simulation {
             }
         }
         let acc = self.accelerations(geo, kin, &flow, &mem)?;
-        // dphi/dz and dphi_t^M/dz in one product (two columns cost no more than one). The
+        // phi_t = phi_t^M + sum_j a_j psi_j: its strengths (and values on the body) combined, so
+        // that dphi_t/dz on the free surface is one product with them.
+        let memory = mem.body.clone();
+        let mut tot = mem;
+        for j in 0..3 {
+            let psi = &geo.psi[j];
+            for (x, y) in tot
+                .body
+                .iter_mut()
+                .chain(tot.sigma.iter_mut())
+                .chain(tot.sources.iter_mut())
+                .zip(psi.body.iter().chain(&psi.sigma).chain(&psi.sources))
+            {
+                *x += acc[j] * y;
+            }
+            tot.constant += acc[j] * psi.constant;
+        }
+        // dphi/dz and dphi_t/dz in one product (two columns cost no more than one). The
         // product is counted with the velocity potential's solves: a step without phi_t would
         // need it for dphi/dz alone.
         let tz = Instant::now();
         let (phi_z, mut phi_tz) = if kang {
-            let mz = geo.bvp.dz_free_surface(&mem, &geo.block);
-            (phi_z, mz)
+            let tz = geo.bvp.dz_free_surface(&tot, &geo.block);
+            (phi_z, tz)
         } else {
             let mut dz = geo
                 .bvp
-                .dz_free_surface_many(&[&sol, &mem], &geo.block)
+                .dz_free_surface_many(&[&sol, &tot], &geo.block)
                 .into_iter();
             (
                 dz.next().expect("two columns"),
@@ -1310,16 +1320,7 @@ impl Simulation {
             )
         };
         let tz1 = Instant::now();
-        // phi_t = phi_t^M + sum_j a_j psi_j, on the body and in dphi_t/dz on the free surface.
-        let mut phi_t = mem.body.clone();
-        for j in 0..3 {
-            for (x, y) in phi_t.iter_mut().zip(&geo.psi[j].body) {
-                *x += acc[j] * y;
-            }
-            for (x, y) in phi_tz.iter_mut().zip(&geo.psi_z[j]) {
-                *x += acc[j] * y;
-            }
-        }
+        let mut phi_t = tot.body;
         if kang {
             formulations::kang_free_surface_dz(&geo.fs, kin, phi_fs, &phi_z, &mut phi_tz);
         }
@@ -1329,7 +1330,7 @@ impl Simulation {
         self.profile.acceleration_solves += (t3 - t2) - fused;
         self.profile.derivatives += t2 - t1;
         self.profile.acceleration_derivatives += t2 - t1b;
-        let mut memory = mem.body;
+        let mut memory = memory;
         if self.last_eval.is_none() {
             // A new or restored simulation: no history to difference against.
             self.history = formulations::History::default();
