@@ -191,6 +191,67 @@ impl FrozenOperator {
         self.join(out)
     }
 
+    /// `D x` for two vectors at once (one pass over the blocks).
+    fn d_times_pair(&self, x: &[Real], y: &[Real]) -> (Vec<Real>, Vec<Real>) {
+        let (px, py) = (self.split(x), self.split(y));
+        let mut ox = Vec::with_capacity(px.len());
+        let mut oy = Vec::with_capacity(py.len());
+        for ((d, a), b) in self.blocks.iter().zip(&px).zip(&py) {
+            let m = a.len();
+            let mut ab = Vec::with_capacity(2 * m);
+            ab.extend_from_slice(a);
+            ab.extend_from_slice(b);
+            let mut out = vec![0.0; 2 * d.nrows()];
+            matmul(
+                MatMut::from_column_major_slice_mut(&mut out, d.nrows(), 2),
+                Accum::Replace,
+                d.as_ref(),
+                MatRef::from_column_major_slice(&ab, m, 2),
+                1.0,
+                Par::Seq,
+            );
+            let oyb = out.split_off(d.nrows());
+            ox.push(out);
+            oy.push(oyb);
+        }
+        (self.join(ox), self.join(oy))
+    }
+
+    /// The right-hand side of the predictor, the Hermite step of the frozen operator with the
+    /// forcing's rate `f' = y'' - L0 y'` of the last step held: `h y' + (h^2/2 - h^3/12 L0) f'`.
+    /// Its two products with D are independent (the phi part of `f'` has none) and share one
+    /// pass.
+    pub fn predictor_rhs(
+        &self,
+        y1: &[Vec<Real>; 2],
+        y2: &[Vec<Real>; 2],
+        h: Real,
+    ) -> [Vec<Real>; 2] {
+        let n = self.len();
+        let g = self.g;
+        let nu = &self.nu;
+        // f'_phi = y''_phi - (L0 y')_phi = y''_phi + g y'_zeta + nu y'_phi.
+        let fp1: Vec<Real> = (0..n)
+            .map(|k| y2[1][k] - (-g * y1[0][k] - nu[k] * y1[1][k]))
+            .collect();
+        let (dy1, dfp1) = self.d_times_pair(&y1[1], &fp1);
+        let fp0: Vec<Real> = (0..n)
+            .map(|k| y2[0][k] - (dy1[k] - nu[k] * y1[0][k]))
+            .collect();
+        let lfp = [
+            (0..n).map(|k| dfp1[k] - nu[k] * fp0[k]).collect::<Vec<_>>(),
+            (0..n)
+                .map(|k| -g * fp0[k] - nu[k] * fp1[k])
+                .collect::<Vec<_>>(),
+        ];
+        let fp = [fp0, fp1];
+        std::array::from_fn(|c| {
+            (0..n)
+                .map(|k| h * y1[c][k] + 0.5 * h * h * fp[c][k] - h * h * h / 12.0 * lfp[c][k])
+                .collect()
+        })
+    }
+
     /// `L0 y`.
     pub fn apply(&self, y: &[Vec<Real>; 2]) -> [Vec<Real>; 2] {
         let n = self.len();
@@ -461,6 +522,21 @@ mod tests {
         for i in 0..n {
             assert!((ly[0][i] - lx[(i, 0)]).abs() < 1e-12);
             assert!((ly[1][i] - lx[(n + i, 0)]).abs() < 1e-12);
+        }
+        // And the predictor's h y' + (h^2/2 - h^3/12 L) (y'' - L y').
+        let y2 = Mat::<Real>::from_fn(2 * n, 1, |r, _| (0.7 * r as Real).cos());
+        let fp = &y2 - &l * &x;
+        let want = &x * h + &fp * (0.5 * h * h) - (&l * &fp) * (h * h * h / 12.0);
+        let half = |m: &Mat<Real>, c: usize| (0..n).map(|i| m[(c * n + i, 0)]).collect::<Vec<_>>();
+        let got = op.predictor_rhs(
+            &[half(&x, 0), half(&x, 1)],
+            &[half(&y2, 0), half(&y2, 1)],
+            h,
+        );
+        for c in 0..2 {
+            for i in 0..n {
+                assert!((got[c][i] - want[(c * n + i, 0)]).abs() < 1e-12);
+            }
         }
     }
 }

@@ -1491,16 +1491,7 @@ impl Simulation {
         // f' = y0'' - L0 y0'; without it (large grids) the Taylor predictor.
         let jacobian = self.newton.as_mut().map(|nw| nw.jacobian(h)).transpose()?;
         if let (Some(j), Some(nw)) = (&jacobian, &self.newton) {
-            let op = nw.operator();
-            let ly1 = op.apply(&y0d1);
-            let fp: [Vec<Real>; 2] =
-                std::array::from_fn(|c| (0..nf).map(|k| y0d2[c][k] - ly1[c][k]).collect());
-            let lfp = op.apply(&fp);
-            let r: [Vec<Real>; 2] = std::array::from_fn(|c| {
-                (0..nf)
-                    .map(|k| h * y0d1[c][k] + 0.5 * h * h * fp[c][k] - h * h * h / 12.0 * lfp[c][k])
-                    .collect()
-            });
+            let r = nw.operator().predictor_rhs(&y0d1, &y0d2, h);
             let dy = j.solve(&r);
             for c in 0..2 {
                 for k in 0..nf {
