@@ -82,8 +82,83 @@ pub struct FixedPart {
     fixed: Vec<usize>,
     /// F factorised (fixed nodes, then C).
     lu: Lu,
+    /// With the fixed nodes laid out alike on both sides, F by its even and odd blocks (the
+    /// solves with free-surface data of every step).
+    mirror: Option<MirroredF>,
     /// The expansion of the changing sources at the far fixed nodes, if there is a core.
     far: Option<FarField>,
+}
+
+/// F of a fixed set that is symmetric under the mirror y -> -y (fixed node `i` of the first half
+/// the mirror image of node `m - 1 - i`, sources at equal heights): G_ff commutes with the mirror,
+/// the zero-sum row sees only the even part, and F splits into
+///
+/// ```text
+/// [[G_ll + G_lm, 1], [1^T, 0]] [s; C] = [r_s; r_C / 2],   (G_ll - G_lm) a = r_a,
+/// ```
+///
+/// on the first half of the nodes, `q = s + a` there and `s - a` at the mirror images,
+/// `r_s`, `r_a` the even and odd parts of the data (`G_lm` the columns of the mirror images):
+/// two factorisations of half the order, half the entries of F's factors for a solve.
+#[derive(Debug)]
+struct MirroredF {
+    even: Lu,
+    odd: Lu,
+}
+
+impl MirroredF {
+    /// The split of `f` (fixed nodes then C, as in [`FixedPart`]) if `fixed` is mirrored.
+    fn new(f: &Mat<Real>, fixed: &[usize], nodes: &[Vec2], sources: &[Vec2]) -> Option<Self> {
+        let m = fixed.len();
+        if m < 2 || !m.is_multiple_of(2) {
+            return None;
+        }
+        let mirrored = (0..m).all(|i| {
+            let (a, b) = (fixed[i], fixed[m - 1 - i]);
+            nodes[a].x == -nodes[b].x
+                && nodes[a].y == nodes[b].y
+                && sources[a].x == -sources[b].x
+                && sources[a].y == sources[b].y
+        });
+        if !mirrored {
+            return None;
+        }
+        let h = m / 2;
+        let even = Mat::<Real>::from_fn(h + 1, h + 1, |i, k| match (i < h, k < h) {
+            (true, true) => f[(i, k)] + f[(i, m - 1 - k)],
+            (false, false) => 0.0,
+            _ => 1.0,
+        });
+        let odd = Mat::<Real>::from_fn(h, h, |i, k| f[(i, k)] - f[(i, m - 1 - k)]);
+        Some(Self {
+            even: Lu::new(even),
+            odd: Lu::new(odd),
+        })
+    }
+
+    /// `F^-1 r` in place (`r`: fixed nodes, then the zero-sum row).
+    fn solve_in_place(&self, mut r: MatMut<'_, Real>) {
+        let m = r.nrows() - 1;
+        let h = m / 2;
+        let k = r.ncols();
+        let mut even = Mat::<Real>::from_fn(h + 1, k, |i, c| {
+            if i < h {
+                0.5 * (r[(i, c)] + r[(m - 1 - i, c)])
+            } else {
+                0.5 * r[(m, c)]
+            }
+        });
+        let mut odd = Mat::<Real>::from_fn(h, k, |i, c| 0.5 * (r[(i, c)] - r[(m - 1 - i, c)]));
+        self.even.solve_in_place(even.as_mut());
+        self.odd.solve_in_place(odd.as_mut());
+        for c in 0..k {
+            for i in 0..h {
+                r[(i, c)] = even[(i, c)] + odd[(i, c)];
+                r[(m - 1 - i, c)] = even[(i, c)] - odd[(i, c)];
+            }
+            r[(m, c)] = even[(h, c)];
+        }
+    }
 }
 
 /// With a core ([`FreeSurfaceBlock::with_core`]) the fixed set holds only the nodes at least
@@ -296,6 +371,7 @@ impl FixedPart {
             (false, false) => 0.0,
             _ => 1.0,
         });
+        let mirror = MirroredF::new(&f, &fixed, nodes, sources);
         let lu = Lu::new(f);
         let mut probe = Mat::<Real>::from_fn(m + 1, 1, |i, _| 1.0 + i as Real);
         lu.solve_in_place(probe.as_mut());
@@ -309,8 +385,22 @@ impl FixedPart {
             moving,
             fixed,
             lu,
+            mirror,
             far,
         })
+    }
+
+    /// `F^-1 r` in place, by the mirrored blocks where the fixed set allows.
+    fn solve_in_place(&self, r: MatMut<'_, Real>) {
+        match &self.mirror {
+            Some(mf) => mf.solve_in_place(r),
+            None => self.lu.solve_in_place(r),
+        }
+    }
+
+    /// Whether F is solved by its even and odd blocks ([`MirroredF`]).
+    pub fn is_mirrored(&self) -> bool {
+        self.mirror.is_some()
     }
 
     /// Number of moving free-surface nodes.
@@ -1205,7 +1295,7 @@ impl Bvp {
                 // Without free-surface data (the psi_i, the body part of phi_t^M) y is zero.
                 let mut v = None;
                 if dirichlet.iter().any(Option::is_some) {
-                    fixed.lu.solve_in_place(y.as_mut());
+                    fixed.solve_in_place(y.as_mut());
                     v = a_cf.sub_times(fixed, nb, y.as_ref(), rc.as_mut());
                 }
                 schur.solve_in_place(rc.as_mut());

@@ -3,15 +3,15 @@
 //! their rows of the moving sources come from the multipole expansion, and each step factorises
 //! only the Schur complement on the body panels and the nearer nodes. Its solutions must be as
 //! backward-stable as a partial-pivoting LU of the whole matrix: normwise backward error below
-//! 1e-15 and within 4x the whole LU's (measured 2.1e-17..5.4e-17 against 2.5e-17..3.1e-17); the
+//! 1e-15 and within 4x the whole LU's (measured 4.5e-18..1.2e-17 against 2.7e-17..3.3e-17, F
+//! solved by its mirrored blocks; 9.5e-18..2.4e-17 with F's LU); the
 //! expanded matrix must agree with the directly assembled one to the direct far-field rules'
 //! accuracy (1e-11 of the largest coefficient; measured 1e-15 for the box, 1.6e-13 for the
 //! circle's arcs), and the solution with the whole LU's of the direct matrix within 1e-8
 //! (measured 1.2e-10..1.8e-10: the condition number times the residual), the potential on the
 //! body (the fixed sources' part also from the expansion) with the direct problem's within 1e-8
-//! (measured 2.6e-14..2.1e-12). The plain relative
-//! residual |Ax - b| / |b| is 1.5e-13..2.1e-12 for smooth data and up to 8e-11 for data that
-//! oscillates from node to node, for both factorisations.
+//! (measured 9.3e-15..9.4e-12; 1.2e-14..7.7e-12 with F's LU). The plain relative
+//! residual |Ax - b| / |b| is 1.4e-14..2.9e-11 (2.1e-14..7.0e-11 with F's LU).
 
 use accpot::bvp::Bvp;
 use accpot::config::{Config, Dof, MotionMode, SectionShape};
@@ -44,6 +44,8 @@ fn check(mut c: Config, what: &str) {
         "{what}: {} moving nodes of {nf}",
         fixed.moving_len()
     );
+    // The grid is laid out alike on both sides: F is solved by its even and odd blocks.
+    assert!(fixed.is_mirrored(), "{what}: F is not split by the mirror");
     let asm = Bvp::assemble(&geo.wetted, &geo.fs, &geo.block).unwrap();
     assert!(asm.expanded(), "{what}: the far field is not in use");
     let expanded = asm.matrix(&geo.block);
