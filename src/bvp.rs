@@ -398,7 +398,8 @@ impl FixedPart {
         }
     }
 
-    /// Whether F is solved by its even and odd blocks ([`MirroredF`]).
+    /// Whether F is solved by its even and odd blocks (the fixed nodes laid out alike on both
+    /// sides of the mirror y -> -y).
     pub fn is_mirrored(&self) -> bool {
         self.mirror.is_some()
     }

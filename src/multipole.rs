@@ -57,7 +57,7 @@ impl Expansion {
 
     /// Adds `sum_p w_p phi_a(q_p)` to `out[a]`, the points taken in order (the same sums, bit for
     /// bit, as [`Expansion::add_inner`] point after point). The powers of the points are carried
-    /// side by side, [`BATCH`] at a time, so their recurrences run in parallel lanes.
+    /// side by side, eight at a time, so their recurrences run in parallel lanes.
     pub fn add_inner_sum(&self, points: &[(Vec2, Real)], out: &mut [Real]) {
         for chunk in points.chunks(BATCH) {
             let m = chunk.len();
