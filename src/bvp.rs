@@ -622,7 +622,13 @@ enum Coupling {
 
 impl Coupling {
     /// `y -= W x` (`x` over the changing set, `y` over the fixed set and C).
-    fn sub_times(&self, fixed: &FixedPart, nb: usize, x: MatRef<'_, Real>, y: MatMut<'_, Real>) {
+    fn sub_times(
+        &self,
+        fixed: &FixedPart,
+        nb: usize,
+        x: MatRef<'_, Real>,
+        mut y: MatMut<'_, Real>,
+    ) {
         match self {
             Coupling::Dense(w) => matmul(y, Accum::Add, w.as_ref(), x, -1.0, Par::Seq),
             Coupling::Expanded { z } => {
@@ -637,7 +643,6 @@ impl Coupling {
                 });
                 let xs = Mat::<Real>::from_fn(far.still.len(), k, |r, c| x[(nb + far.still[r], c)]);
                 let zx = product(z.as_ref(), xz.as_ref());
-                let mut y = y;
                 matmul(
                     y.as_mut(),
                     Accum::Add,

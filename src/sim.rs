@@ -1287,7 +1287,7 @@ impl Simulation {
         let acc = self.accelerations(geo, kin, &flow, &mem)?;
         // phi_t = phi_t^M + sum_j a_j psi_j: its strengths (and values on the body) combined, so
         // that dphi_t/dz on the free surface is one product with them.
-        let memory = mem.body.clone();
+        let mut memory = mem.body.clone();
         let mut tot = mem;
         for j in 0..3 {
             let psi = &geo.psi[j];
@@ -1330,7 +1330,6 @@ impl Simulation {
         self.profile.acceleration_solves += (t3 - t2) - fused;
         self.profile.derivatives += t2 - t1;
         self.profile.acceleration_derivatives += t2 - t1b;
-        let mut memory = memory;
         if self.last_eval.is_none() {
             // A new or restored simulation: no history to difference against.
             self.history = formulations::History::default();
