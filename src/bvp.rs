@@ -69,7 +69,7 @@ pub struct FreeSurfaceBlock {
 /// ```
 ///
 /// F is factorised once; a step then factorises only the Schur complement
-/// `A_cc - A_cf F^-1 A_fc` (order c: 165 of the 380 unknowns at the paper's grid, with the far
+/// `A_cc - A_cf F^-1 A_fc` (order c: 165 of the 436 unknowns at the paper's grid, with the far
 /// field of the multipole expansion).
 #[derive(Debug)]
 pub struct FixedPart {
