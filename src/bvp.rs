@@ -879,6 +879,22 @@ pub struct Solution {
     pub constant: Real,
 }
 
+impl Solution {
+    /// `self += a other`: the solution of the problem with the data combined the same way.
+    pub fn add_scaled(&mut self, a: Real, other: &Solution) {
+        for (x, y) in self
+            .body
+            .iter_mut()
+            .chain(self.sigma.iter_mut())
+            .chain(self.sources.iter_mut())
+            .zip(other.body.iter().chain(&other.sigma).chain(&other.sources))
+        {
+            *x += a * y;
+        }
+        self.constant += a * other.constant;
+    }
+}
+
 impl Bvp {
     /// Assemble and factorise.
     pub fn new(

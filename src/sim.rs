@@ -1265,16 +1265,7 @@ impl Simulation {
                 .expect("one solution"),
             Some(mut m) => {
                 let v = geo.bvp.solve(&[&bm], &[None])?.pop().expect("one solution");
-                for (x, y) in m
-                    .body
-                    .iter_mut()
-                    .chain(m.sigma.iter_mut())
-                    .chain(m.sources.iter_mut())
-                    .zip(v.body.iter().chain(&v.sigma).chain(&v.sources))
-                {
-                    *x += y;
-                }
-                m.constant += v.constant;
+                m.add_scaled(1.0, &v);
                 m
             }
         };
@@ -1290,17 +1281,7 @@ impl Simulation {
         let mut memory = mem.body.clone();
         let mut tot = mem;
         for j in 0..3 {
-            let psi = &geo.psi[j];
-            for (x, y) in tot
-                .body
-                .iter_mut()
-                .chain(tot.sigma.iter_mut())
-                .chain(tot.sources.iter_mut())
-                .zip(psi.body.iter().chain(&psi.sigma).chain(&psi.sources))
-            {
-                *x += acc[j] * y;
-            }
-            tot.constant += acc[j] * psi.constant;
+            tot.add_scaled(acc[j], &geo.psi[j]);
         }
         // dphi/dz and dphi_t/dz in one product (two columns cost no more than one). The
         // product is counted with the velocity potential's solves: a step without phi_t would
