@@ -179,42 +179,28 @@ impl FrozenOperator {
         }
     }
 
-    /// `D x`.
-    fn d_times(&self, x: &[Real]) -> Vec<Real> {
-        let parts = self.split(x);
-        let out = self
-            .blocks
-            .iter()
-            .zip(&parts)
-            .map(|(d, p)| times(d.as_ref(), p))
-            .collect();
-        self.join(out)
-    }
-
-    /// `D x` for two vectors at once (one pass over the blocks).
-    fn d_times_pair(&self, x: &[Real], y: &[Real]) -> (Vec<Real>, Vec<Real>) {
-        let (px, py) = (self.split(x), self.split(y));
-        let mut ox = Vec::with_capacity(px.len());
-        let mut oy = Vec::with_capacity(py.len());
-        for ((d, a), b) in self.blocks.iter().zip(&px).zip(&py) {
-            let m = a.len();
-            let mut ab = Vec::with_capacity(2 * m);
-            ab.extend_from_slice(a);
-            ab.extend_from_slice(b);
-            let mut out = vec![0.0; 2 * d.nrows()];
+    /// `D x` for each of the vectors `xs` (one pass over the blocks for all of them).
+    fn d_times(&self, xs: &[&[Real]]) -> Vec<Vec<Real>> {
+        let k = xs.len();
+        let parts: Vec<Vec<Vec<Real>>> = xs.iter().map(|x| self.split(x)).collect();
+        let mut out: Vec<Vec<Vec<Real>>> = vec![Vec::with_capacity(self.blocks.len()); k];
+        for (b, d) in self.blocks.iter().enumerate() {
+            let m = d.ncols();
+            let cols: Vec<Real> = parts.iter().flat_map(|p| p[b].iter().copied()).collect();
+            let mut prod = vec![0.0; d.nrows() * k];
             matmul(
-                MatMut::from_column_major_slice_mut(&mut out, d.nrows(), 2),
+                MatMut::from_column_major_slice_mut(&mut prod, d.nrows(), k),
                 Accum::Replace,
                 d.as_ref(),
-                MatRef::from_column_major_slice(&ab, m, 2),
+                MatRef::from_column_major_slice(&cols, m, k),
                 1.0,
                 Par::Seq,
             );
-            let oyb = out.split_off(d.nrows());
-            ox.push(out);
-            oy.push(oyb);
+            for (c, o) in out.iter_mut().enumerate() {
+                o.push(prod[c * d.nrows()..(c + 1) * d.nrows()].to_vec());
+            }
         }
-        (self.join(ox), self.join(oy))
+        out.into_iter().map(|o| self.join(o)).collect()
     }
 
     /// The right-hand side of the predictor, the Hermite step of the frozen operator with the
@@ -234,7 +220,8 @@ impl FrozenOperator {
         let fp1: Vec<Real> = (0..n)
             .map(|k| y2[1][k] - (-g * y1[0][k] - nu[k] * y1[1][k]))
             .collect();
-        let (dy1, dfp1) = self.d_times_pair(&y1[1], &fp1);
+        let mut d = self.d_times(&[&y1[1], &fp1]).into_iter();
+        let (dy1, dfp1) = (d.next().expect("two"), d.next().expect("two"));
         let fp0: Vec<Real> = (0..n)
             .map(|k| y2[0][k] - (dy1[k] - nu[k] * y1[0][k]))
             .collect();
@@ -255,7 +242,7 @@ impl FrozenOperator {
     /// `L0 y`.
     pub fn apply(&self, y: &[Vec<Real>; 2]) -> [Vec<Real>; 2] {
         let n = self.len();
-        let mut z = self.d_times(&y[1]);
+        let mut z = self.d_times(&[&y[1]]).pop().expect("one");
         let mut p = vec![0.0; n];
         for i in 0..n {
             z[i] -= self.nu[i] * y[0][i];
