@@ -7,8 +7,9 @@
 //! smoothstep [`beach_profile`], whose first three derivatives vanish at both ends). Beyond the
 //! beach a coarse far field of `far` metres, its spacing growing by [`FAR_GROWTH`] per node and
 //! fully damped, carries the non-radiating near field of the body's flow (which decays only
-//! algebraically in deep water) far from the body for a few nodes; cut off at the beach instead, the truncation shifts the small radiation damping of a deep box in
-//! heave by about 2% of its value. Next to the body the spacing is refined to `near` and grows by
+//! algebraically in deep water) far from the body for a few nodes; cut off at the beach
+//! instead, the truncation shifts the small radiation damping of a deep box in heave by about
+//! 2% of its value. Next to the body the spacing is refined to `near` and grows by
 //! 1.2 per node up to `dx`; the first node sits `first` from the waterline at rest (at least
 //! [`MIN_CLEARANCE`] times `near`). Each source sits
 //! `desingularisation * (local spacing)` above its node (Cao, Schultz & Beck 1991).
