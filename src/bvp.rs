@@ -686,6 +686,7 @@ pub struct Assembly {
     blocks: Blocks,
     body_phi: BodyPhi,
     dz_body: DzBody,
+    mirrored: bool,
 }
 
 #[derive(Debug, Clone)]
@@ -808,6 +809,12 @@ impl Cf {
 }
 
 impl Assembly {
+    /// True when the second half of the body panels took their integrals from their mirror
+    /// images (a geometry symmetric about y = 0, assembled with the far field).
+    pub fn mirrored(&self) -> bool {
+        self.mirrored
+    }
+
     /// True when the fixed nodes' rows of the moving sources were assembled through the
     /// multipole expansion.
     pub fn expanded(&self) -> bool {
@@ -1043,6 +1050,16 @@ impl Bvp {
                 }
             }
         };
+        // With the far field and a mirror-symmetric geometry (the wetted surface to round-off,
+        // the directly evaluated nodes exactly), a panel in the second half takes its integrals
+        // from the column of its mirror image, panel nb - 1 - j: the rows mirrored (panel
+        // i <-> nb - 1 - i, node t <-> nt - 1 - t), the values the same.
+        let mirrored = far.is_some()
+            && wetted.is_mirror_symmetric()
+            && (0..nt).all(|t| {
+                let (a, b) = (block.nodes[targets[t]], block.nodes[targets[nt - 1 - t]]);
+                a.x == -b.x && a.y == b.y
+            });
         {
             let mut scratch = Scratch::default();
             let (mut s, mut gx, mut gz) = (vec![0.0; nb], vec![0.0; nb], vec![0.0; nb]);
@@ -1051,6 +1068,27 @@ impl Bvp {
             let mut trows = vec![0.0; nt];
             for (j, pj) in panels.iter().enumerate() {
                 let qj = PanelQuadrature::new(pj);
+                let jm = nb - 1 - j;
+                if let (true, Some(ff)) = (mirrored && jm < j, far) {
+                    let image = a_cc.col_as_slice(jm)[..nb + nt].to_vec();
+                    let col = a_cc.col_as_slice_mut(j);
+                    for i in 0..nb {
+                        col[i] = image[nb - 1 - i];
+                    }
+                    for t in 0..nt {
+                        col[nb + t] = image[nb + nt - 1 - t];
+                    }
+                    for i in 0..nb {
+                        body_phi[(i, j)] = body_phi[(nb - 1 - i, jm)];
+                    }
+                    for t in 0..nt {
+                        dz_direct[(t, j)] = dz_direct[(nt - 1 - t, jm)];
+                    }
+                    let z = a_fc.col_as_slice_mut(j);
+                    z[0] = pj.length;
+                    ff.exp.panel_moments(pj, &qj, &mut z[1..]);
+                    continue;
+                }
                 let col = a_cc.col_as_slice_mut(j);
                 let phi_col = body_phi.col_as_slice_mut(j);
                 qj.single_layer_many(
@@ -1223,6 +1261,7 @@ impl Bvp {
             blocks,
             body_phi,
             dz_body,
+            mirrored,
         })
     }
 

@@ -3,8 +3,9 @@
 //! their rows of the moving sources come from the multipole expansion, and each step factorises
 //! only the Schur complement on the body panels and the nearer nodes. Its solutions must be as
 //! backward-stable as a partial-pivoting LU of the whole matrix: normwise backward error below
-//! 1e-15 and within 4x the whole LU's (measured 4.5e-18..1.2e-17 against 2.7e-17..3.3e-17, F
-//! solved by its mirrored blocks; 9.5e-18..2.4e-17 with F's LU); the
+//! 1e-15 and within 4x the whole LU's (measured 3.3e-18..1.2e-17 against 2.7e-17..3.1e-17, F
+//! solved by its mirrored blocks and the circle's panels in heave assembled from their mirror
+//! images; 9.5e-18..2.4e-17 with F's LU); the
 //! expanded matrix must agree with the directly assembled one to the direct far-field rules'
 //! accuracy (1e-11 of the largest coefficient; measured 1e-15 for the box, 1.6e-13 for the
 //! circle's arcs), and the solution with the whole LU's of the direct matrix within 1e-8
@@ -22,7 +23,7 @@ fn norm(v: &[f64]) -> f64 {
     v.iter().map(|x| x * x).sum::<f64>().sqrt()
 }
 
-fn check(mut c: Config, what: &str) {
+fn check(mut c: Config, what: &str, mirrored: bool) {
     c.mesh.body_panels = 80;
     c.mesh.fs_nodes_per_wavelength = 15.0;
     let mut sim = Simulation::new(c).unwrap();
@@ -48,6 +49,9 @@ fn check(mut c: Config, what: &str) {
     assert!(fixed.is_mirrored(), "{what}: F is not split by the mirror");
     let asm = Bvp::assemble(&geo.wetted, &geo.fs, &geo.block).unwrap();
     assert!(asm.expanded(), "{what}: the far field is not in use");
+    // A symmetric section in heave stays symmetric: half the body panels take their integrals
+    // from their mirror images.
+    assert_eq!(asm.mirrored(), mirrored, "{what}: mirrored assembly");
     let expanded = asm.matrix(&geo.block);
     // The exact matrix: every coefficient evaluated directly.
     let mut whole = (*geo.block).clone();
@@ -173,7 +177,7 @@ fn schur_solve_satisfies_the_whole_system_for_a_heaving_circle() {
     let mut c = Config::default();
     c.motion[Dof::Heave.index()].amplitude = 0.5;
     c.ramp_time = 1.0;
-    check(c, "circle in heave");
+    check(c, "circle in heave", true);
 }
 
 #[test]
@@ -185,5 +189,5 @@ fn schur_solve_satisfies_the_whole_system_for_a_swaying_box() {
     c.motion[Dof::Sway.index()].amplitude = 0.5;
     c.motion[Dof::Sway.index()].frequency = 1.0;
     c.ramp_time = 1.0;
-    check(c, "box in sway");
+    check(c, "box in sway", false);
 }

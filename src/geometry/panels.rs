@@ -488,7 +488,56 @@ impl WettedSurface {
     pub fn is_empty(&self) -> bool {
         self.panels.is_empty()
     }
+
+    /// True when panel `nb - 1 - i` is the mirror image of panel `i` under y -> -y for every
+    /// `i` (ends swapped, normal mirrored, same shape, length and curvature), to
+    /// [`MIRROR_TOLERANCE`] of the largest coordinate: a symmetric section upright in symmetric
+    /// motion (heave), whose panels are laid out alike from both waterline points.
+    pub fn is_mirror_symmetric(&self) -> bool {
+        let p = &self.panels;
+        let nb = p.len();
+        let scale = p
+            .iter()
+            .flat_map(|q| [q.a.x, q.a.y, q.b.x, q.b.y])
+            .fold(0.0, |m: Real, v| m.max(v.abs()));
+        let tol = MIRROR_TOLERANCE * scale;
+        let close =
+            |u: Vec2, v: Vec2, tol: Real| (u.x + v.x).abs() <= tol && (u.y - v.y).abs() <= tol;
+        nb > 0
+            && (0..nb).all(|i| {
+                let (q, r) = (&p[i], &p[nb - 1 - i]);
+                let shape = match (q.shape, r.shape) {
+                    (PanelShape::Straight, PanelShape::Straight) => true,
+                    (
+                        PanelShape::Arc {
+                            centre: c,
+                            radius: a,
+                            ..
+                        },
+                        PanelShape::Arc {
+                            centre: d,
+                            radius: b,
+                            ..
+                        },
+                    ) => close(c, d, tol) && (a - b).abs() <= tol,
+                    _ => false,
+                };
+                shape
+                    && close(q.a, r.b, tol)
+                    && close(q.b, r.a, tol)
+                    && close(q.mid, r.mid, tol)
+                    && close(q.n, r.n, MIRROR_TOLERANCE)
+                    && (q.length - r.length).abs() <= tol
+                    && (q.kappa - r.kappa).abs()
+                        <= MIRROR_TOLERANCE * q.kappa.abs().max(1.0 / scale)
+            })
+    }
 }
+
+/// Relative asymmetry up to which [`WettedSurface::is_mirror_symmetric`] holds: positions
+/// computed along the two halves of a symmetric contour differ by a few units in the last
+/// place (2e-15 of the radius for the paper's semicircle in heave).
+pub const MIRROR_TOLERANCE: Real = 1e-13;
 
 /// Every panel has a positive length and a finite position.
 fn check_panels(panels: &[Panel]) -> Result<()> {
@@ -586,6 +635,34 @@ mod tests {
         // Bottom panels point into the body (+z).
         let mid = &w.panels[w.pieces[1].start + 2];
         assert!((mid.n - Vec2::new(0.0, 1.0)).norm() < 1e-12);
+    }
+
+    #[test]
+    fn mirror_symmetry_of_the_wetted_surface() {
+        let c = Section::circle(10.0, 0.0);
+        let b = Section::rectangle(20.0, 10.0, 5.0);
+        let heaved = Pose {
+            origin: Vec2::new(0.0, 0.37),
+            angle: 0.0,
+        };
+        let swayed = Pose {
+            origin: Vec2::new(1e-9, 0.0),
+            angle: 0.0,
+        };
+        let rolled = Pose {
+            origin: Vec2::new(0.0, 0.0),
+            angle: 1e-9,
+        };
+        // A circle rolled about its centre is the same circle; a rolled box is not.
+        for (s, roll_breaks_it) in [(&c, false), (&b, true)] {
+            let wet = |pose: &Pose| {
+                let plan = WettedSurface::plan(s, pose, true, 150).unwrap();
+                WettedSurface::build(s, pose, true, &plan, 150).unwrap()
+            };
+            assert!(wet(&heaved).is_mirror_symmetric());
+            assert!(!wet(&swayed).is_mirror_symmetric());
+            assert_eq!(wet(&rolled).is_mirror_symmetric(), !roll_breaks_it);
+        }
     }
 
     #[test]
