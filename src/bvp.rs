@@ -438,22 +438,43 @@ impl FreeSurfaceBlock {
         let nx: Vec<Real> = self.nodes.iter().map(|p| p.x).collect();
         let nz: Vec<Real> = self.nodes.iter().map(|p| p.y).collect();
         let (mut gx, mut gz) = (vec![0.0; n], vec![0.0; n]);
-        // Rows of the moved nodes, a column at a time (the matrices are column-major): G and
-        // dG/dz of each source at the moved nodes, the same values as from the nodes' side.
-        let mx: Vec<Real> = moved.iter().map(|&k| self.nodes[k].x).collect();
-        let mz: Vec<Real> = moved.iter().map(|&k| self.nodes[k].y).collect();
-        let nm = moved.len();
+        // On a grid laid out exactly alike on both sides of y = 0 (nodes, sources and the moved
+        // set), G and dG/dz at (node i, source m) equal those at (n - 1 - i, n - 1 - m) bit for
+        // bit (the differences of coordinates only change sign): the moved nodes of the second
+        // half (`images`) take their rows and columns from their mirror images'.
+        let mirrored = (0..n).all(|k| {
+            let (a, b) = (self.sources[k], self.sources[n - 1 - k]);
+            a.x == -b.x && a.y == b.y
+        }) && moved
+            .iter()
+            .all(|&k| moved.binary_search(&(n - 1 - k)).is_ok());
+        let (own, images): (Vec<usize>, Vec<usize>) = if mirrored {
+            moved.iter().partition(|&&k| k <= n - 1 - k)
+        } else {
+            (moved.clone(), Vec::new())
+        };
+        // Rows, a column at a time (the matrices are column-major): G and dG/dz of each source
+        // at the moved nodes, the same values as from the nodes' side.
+        let mx: Vec<Real> = own.iter().map(|&k| self.nodes[k].x).collect();
+        let mz: Vec<Real> = own.iter().map(|&k| self.nodes[k].y).collect();
+        let nm = own.len();
         let (mut mg, mut mgx, mut mgz) = (vec![0.0; nm], vec![0.0; nm], vec![0.0; nm]);
         for m in 0..n {
             point_sources(self.sources[m], &mx, &mz, &mut mg, &mut mgx, &mut mgz);
             let (gc, gzc) = (self.g.col_as_slice_mut(m), self.gz.col_as_slice_mut(m));
-            for (r, &k) in moved.iter().enumerate() {
+            for (r, &k) in own.iter().enumerate() {
                 gc[k] = mg[r];
                 gzc[k] = mgz[r];
             }
         }
+        for m in 0..n {
+            for &k in &images {
+                self.g[(k, m)] = self.g[(n - 1 - k, n - 1 - m)];
+                self.gz[(k, m)] = self.gz[(n - 1 - k, n - 1 - m)];
+            }
+        }
         // Columns of the moved sources.
-        for &k in &moved {
+        for &k in &own {
             point_sources(
                 self.sources[k],
                 &nx,
@@ -463,6 +484,12 @@ impl FreeSurfaceBlock {
                 &mut gz,
             );
             self.gz.col_as_slice_mut(k).copy_from_slice(&gz);
+        }
+        for &k in &images {
+            for a in [&mut self.g, &mut self.gz] {
+                let image: Vec<Real> = a.col_as_slice(n - 1 - k).iter().rev().copied().collect();
+                a.col_as_slice_mut(k).copy_from_slice(&image);
+            }
         }
         self.refresh_fixed(fs);
     }

@@ -191,3 +191,41 @@ fn schur_solve_satisfies_the_whole_system_for_a_swaying_box() {
     c.ramp_time = 1.0;
     check(c, "box in sway", false);
 }
+
+#[test]
+fn updated_free_surface_block_is_the_new_block_bit_for_bit() {
+    use accpot::bvp::FreeSurfaceBlock;
+    let mut c = Config::default();
+    c.mesh.body_panels = 80;
+    c.mesh.fs_nodes_per_wavelength = 15.0;
+    let sim = Simulation::new(c).unwrap();
+    let rest = sim.free_surface().clone();
+    let (l, r) = rest.rest_waterline;
+    // The waterline points moved alike (heave: the moved nodes of one side take their rows and
+    // columns from their mirror images) and differently (sway: all computed).
+    for (dl, dr, mirrored) in [(-0.03, 0.03, true), (0.02, 0.05, false)] {
+        let fs = rest.follow(l + dl, r + dr);
+        let n = fs.len();
+        let alike =
+            (0..n).all(|k| fs.y[k] == -fs.y[n - 1 - k] && fs.height[k] == fs.height[n - 1 - k]);
+        assert_eq!(alike, mirrored);
+        assert!(fs.moved_from(&rest));
+        let mut b = FreeSurfaceBlock::new(&rest);
+        b.update(&fs);
+        let fresh = FreeSurfaceBlock::new(&fs);
+        for k in 0..n {
+            for i in 0..n {
+                assert_eq!(
+                    b.g[(i, k)].to_bits(),
+                    fresh.g[(i, k)].to_bits(),
+                    "G ({i}, {k})"
+                );
+                assert_eq!(
+                    b.gz[(i, k)].to_bits(),
+                    fresh.gz[(i, k)].to_bits(),
+                    "dG/dz ({i}, {k})"
+                );
+            }
+        }
+    }
+}
