@@ -1087,6 +1087,9 @@ impl Bvp {
                 let (a, b) = (block.nodes[targets[t]], block.nodes[targets[nt - 1 - t]]);
                 a.x == -b.x && a.y == b.y
             });
+        // With the expansion's centre on the mirror line, the moments of a mirrored panel and
+        // the inner functions at its midpoint are its image's times the functions' parities.
+        let mirror_terms = mirrored && far.is_some_and(|ff| ff.exp.centre.x == 0.0);
         {
             let mut scratch = Scratch::default();
             let (mut s, mut gx, mut gz) = (vec![0.0; nb], vec![0.0; nb], vec![0.0; nb]);
@@ -1094,8 +1097,16 @@ impl Bvp {
             let mut rows = vec![0.0; nf + nc];
             let mut trows = vec![0.0; nt];
             for (j, pj) in panels.iter().enumerate() {
-                let qj = PanelQuadrature::new(pj);
                 let jm = nb - 1 - j;
+                if mirror_terms && jm < j {
+                    let image = a_fc.col_as_slice(jm)[1..].to_vec();
+                    let z = a_fc.col_as_slice_mut(j);
+                    z[0] = pj.length;
+                    for (a, m) in image.iter().enumerate() {
+                        z[1 + a] = Expansion::mirror_sign(a) * m;
+                    }
+                }
+                let qj = (!(mirror_terms && jm < j)).then(|| PanelQuadrature::new(pj));
                 if let (true, Some(ff)) = (mirrored && jm < j, far) {
                     let image = a_cc.col_as_slice(jm)[..nb + nt].to_vec();
                     let col = a_cc.col_as_slice_mut(j);
@@ -1111,11 +1122,14 @@ impl Bvp {
                     for t in 0..nt {
                         dz_direct[(t, j)] = dz_direct[(nt - 1 - t, jm)];
                     }
-                    let z = a_fc.col_as_slice_mut(j);
-                    z[0] = pj.length;
-                    ff.exp.panel_moments(pj, &qj, &mut z[1..]);
+                    if let Some(qj) = &qj {
+                        let z = a_fc.col_as_slice_mut(j);
+                        z[0] = pj.length;
+                        ff.exp.panel_moments(pj, qj, &mut z[1..]);
+                    }
                     continue;
                 }
+                let qj = qj.expect("computed unless mirrored");
                 let col = a_cc.col_as_slice_mut(j);
                 let phi_col = body_phi.col_as_slice_mut(j);
                 qj.single_layer_many(
@@ -1222,6 +1236,15 @@ impl Bvp {
                 let mut nphi = Mat::<Real>::zeros(nb, t);
                 let (mut ph, mut px, mut pz) = (vec![0.0; t], vec![0.0; t], vec![0.0; t]);
                 for (i, p) in panels.iter().enumerate() {
+                    let im = nb - 1 - i;
+                    if mirror_terms && im < i {
+                        for a in 0..t {
+                            let e = Expansion::mirror_sign(a);
+                            nr[(i, a)] = e * nr[(im, a)];
+                            nphi[(i, a)] = e * nphi[(im, a)];
+                        }
+                        continue;
+                    }
                     ff.exp.inner_at(p.mid, &mut ph, &mut px, &mut pz);
                     for a in 0..t {
                         nr[(i, a)] = p.n.x * px[a] + p.n.y * pz[a];

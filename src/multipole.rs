@@ -50,6 +50,20 @@ impl Expansion {
     /// Number of functions: 1 + 2 ORDER.
     pub const TERMS: usize = 1 + 2 * ORDER;
 
+    /// The parity of `phi_a` under the mirror about the vertical line through the centre,
+    /// `phi_a(M q) = mirror_sign(a) phi_a(q)` (`tau -> -conj(tau)`: `Re tau^k` has the sign
+    /// `(-1)^k`, `Im tau^k` the opposite), and so of the moments of mirrored panels and of the
+    /// normal derivatives at mirrored points with mirrored normals.
+    pub fn mirror_sign(a: usize) -> Real {
+        let k = a.div_ceil(2);
+        let even = k.is_multiple_of(2);
+        if a == 0 || (a % 2 == 1) == even {
+            1.0
+        } else {
+            -1.0
+        }
+    }
+
     /// Adds `w phi_a(q)` to `out[a]`.
     pub fn add_inner(&self, q: Vec2, w: Real, out: &mut [Real]) {
         self.add_inner_sum(&[(q, w)], out);
@@ -180,6 +194,36 @@ mod tests {
 
     fn sum(psi: &[Real], m: &[Real]) -> Real {
         psi.iter().zip(m).map(|(a, b)| a * b).sum()
+    }
+
+    #[test]
+    fn mirror_signs_are_the_parities_of_the_inner_functions() {
+        let e = Expansion {
+            centre: Vec2::new(0.0, -0.3),
+            radius: 2.0,
+        };
+        let t = Expansion::TERMS;
+        let (mut a, mut ax, mut az) = (vec![0.0; t], vec![0.0; t], vec![0.0; t]);
+        let (mut b, mut bx, mut bz) = (vec![0.0; t], vec![0.0; t], vec![0.0; t]);
+        let (q, n) = (Vec2::new(1.1, -0.7), Vec2::new(0.6, 0.8));
+        e.inner_at(q, &mut a, &mut ax, &mut az);
+        e.inner_at(Vec2::new(-q.x, q.y), &mut b, &mut bx, &mut bz);
+        for k in 0..t {
+            let s = Expansion::mirror_sign(k);
+            assert!(
+                (b[k] - s * a[k]).abs() <= 1e-15 * a[k].abs().max(1e-300),
+                "phi_{k}"
+            );
+            // The normal derivative with the normal mirrored too.
+            let (da, db) = (n.x * ax[k] + n.y * az[k], -n.x * bx[k] + n.y * bz[k]);
+            assert!(
+                (db - s * da).abs() <= 1e-15 * da.abs().max(1e-300),
+                "dphi_{k}/dn"
+            );
+        }
+        assert_eq!(Expansion::mirror_sign(0), 1.0);
+        assert_eq!(Expansion::mirror_sign(1), -1.0);
+        assert_eq!(Expansion::mirror_sign(2), 1.0);
     }
 
     #[test]
