@@ -31,11 +31,10 @@
 use crate::error::{Error, Result};
 use crate::geometry::{FreeSurfaceGrid, WettedSurface};
 use crate::green::{PanelQuadrature, Scratch, influence, point_sources, self_normal_derivative};
-use crate::math::{Real, Vec2};
+use crate::math::{Real, Vec2, product_into};
 use crate::multipole::Expansion;
 use faer::dyn_stack::{MemBuffer, MemStack};
 use faer::linalg::lu::partial_pivoting::{factor, solve};
-use faer::linalg::matmul::matmul;
 use faer::perm::PermRef;
 use faer::{Accum, Mat, MatMut, MatRef, Par};
 use std::sync::Arc;
@@ -657,7 +656,7 @@ impl Coupling {
         mut y: MatMut<'_, Real>,
     ) {
         match self {
-            Coupling::Dense(w) => matmul(y, Accum::Add, w.as_ref(), x, -1.0, Par::Seq),
+            Coupling::Dense(w) => product_into(y, Accum::Add, w.as_ref(), x, -1.0),
             Coupling::Expanded { z } => {
                 let far = fixed.far_field();
                 let k = x.ncols();
@@ -670,22 +669,8 @@ impl Coupling {
                 });
                 let xs = Mat::<Real>::from_fn(far.still.len(), k, |r, c| x[(nb + far.still[r], c)]);
                 let zx = product(z.as_ref(), xz.as_ref());
-                matmul(
-                    y.as_mut(),
-                    Accum::Add,
-                    far.x.as_ref(),
-                    zx.as_ref(),
-                    -1.0,
-                    Par::Seq,
-                );
-                matmul(
-                    y,
-                    Accum::Add,
-                    far.still_w.as_ref(),
-                    xs.as_ref(),
-                    -1.0,
-                    Par::Seq,
-                );
+                product_into(y.as_mut(), Accum::Add, far.x.as_ref(), zx.as_ref(), -1.0);
+                product_into(y, Accum::Add, far.still_w.as_ref(), xs.as_ref(), -1.0);
             }
         }
     }
@@ -744,13 +729,12 @@ impl Fc {
                 let far = fixed.far_field();
                 let m = fixed.fixed.len();
                 let mut yz = Mat::<Real>::zeros(m + 1, z.ncols());
-                matmul(
+                product_into(
                     yz.get_mut(0..m, ..),
                     Accum::Replace,
                     far.psi.as_ref(),
                     z.get(1.., ..),
                     1.0,
-                    Par::Seq,
                 );
                 for j in 0..z.ncols() {
                     yz[(m, j)] = z[(0, j)];
@@ -779,7 +763,7 @@ impl Cf {
     ) -> Option<Mat<Real>> {
         match self {
             Cf::Dense(a) => {
-                matmul(rc, Accum::Add, a.as_ref(), y, -1.0, Par::Seq);
+                product_into(rc, Accum::Add, a.as_ref(), y, -1.0);
                 None
             }
             Cf::Expanded(n) => {
@@ -975,14 +959,7 @@ impl Bvp {
                             }
                         };
                         let a = a_cf.dense(&fixed, nb);
-                        matmul(
-                            a_cc.as_mut(),
-                            Accum::Add,
-                            a.as_ref(),
-                            w.as_ref(),
-                            -1.0,
-                            Par::Seq,
-                        );
+                        product_into(a_cc.as_mut(), Accum::Add, a.as_ref(), w.as_ref(), -1.0);
                         (Coupling::Dense(w), None)
                     }
                 };
@@ -1319,7 +1296,7 @@ impl Bvp {
     fn dz_body_times(&self, sigma: MatRef<'_, Real>, mut out: MatMut<'_, Real>) {
         match &self.dz_body {
             DzBody::Dense(d) => {
-                matmul(out, Accum::Replace, d.as_ref(), sigma, 1.0, Par::Seq);
+                product_into(out, Accum::Replace, d.as_ref(), sigma, 1.0);
             }
             DzBody::Split {
                 fixed,
@@ -1413,14 +1390,7 @@ impl Bvp {
                 // Psi_s^T q_f = Psi_s^T y - P x_c, for the fixed sources' potential on the body.
                 if let Some(p) = p {
                     let mut f = v.unwrap_or_else(|| Mat::<Real>::zeros(p.nrows(), ncol));
-                    matmul(
-                        f.as_mut(),
-                        Accum::Add,
-                        p.as_ref(),
-                        rc.as_ref(),
-                        -1.0,
-                        Par::Seq,
-                    );
+                    product_into(f.as_mut(), Accum::Add, p.as_ref(), rc.as_ref(), -1.0);
                     far_v = Some(f);
                 }
                 w.sub_times(fixed, nb, rc.as_ref(), y.as_mut());
@@ -1440,13 +1410,12 @@ impl Bvp {
         }
         let mut phi = Mat::<Real>::zeros(nb, ncol);
         match &self.body_phi {
-            BodyPhi::Dense(d) => matmul(
+            BodyPhi::Dense(d) => product_into(
                 phi.as_mut(),
                 Accum::Replace,
                 d.as_ref(),
                 x.get(0..nb + nf, ..),
                 1.0,
-                Par::Seq,
             ),
             BodyPhi::Split {
                 fixed,
@@ -1461,25 +1430,17 @@ impl Bvp {
                         x[(nb + mv[i - nb], c)]
                     }
                 });
-                matmul(
+                product_into(
                     phi.as_mut(),
                     Accum::Replace,
                     direct.as_ref(),
                     sc.as_ref(),
                     1.0,
-                    Par::Seq,
                 );
                 let v = far_v
                     .as_ref()
                     .expect("the far field's solve gives the fixed sources' coefficients");
-                matmul(
-                    phi.as_mut(),
-                    Accum::Add,
-                    inner.as_ref(),
-                    v.as_ref(),
-                    1.0,
-                    Par::Seq,
-                );
+                product_into(phi.as_mut(), Accum::Add, inner.as_ref(), v.as_ref(), 1.0);
             }
         }
         let mut out = Vec::with_capacity(ncol);
@@ -1521,14 +1482,7 @@ impl Bvp {
         let mut out = Mat::<Real>::zeros(nf, k);
         if nf > 0 {
             self.dz_body_times(sigma.as_ref(), out.as_mut());
-            matmul(
-                out.as_mut(),
-                Accum::Add,
-                block.gz.as_ref(),
-                q.as_ref(),
-                1.0,
-                Par::Seq,
-            );
+            product_into(out.as_mut(), Accum::Add, block.gz.as_ref(), q.as_ref(), 1.0);
         }
         (0..k).map(|c| out.col_as_slice(c).to_vec()).collect()
     }
@@ -1545,13 +1499,12 @@ impl Bvp {
             sigma,
             MatMut::from_column_major_slice_mut(&mut out, self.nf, 1),
         );
-        matmul(
+        product_into(
             MatMut::from_column_major_slice_mut(&mut out, self.nf, 1),
             Accum::Add,
             block.gz.as_ref(),
             q,
             1.0,
-            Par::Seq,
         );
         out
     }
@@ -1597,7 +1550,7 @@ fn schur_of_expanded(
 /// `a b`, on the calling thread.
 fn product(a: MatRef<'_, Real>, b: MatRef<'_, Real>) -> Mat<Real> {
     let mut o = Mat::<Real>::zeros(a.nrows(), b.ncols());
-    matmul(o.as_mut(), Accum::Replace, a, b, 1.0, Par::Seq);
+    product_into(o.as_mut(), Accum::Replace, a, b, 1.0);
     o
 }
 

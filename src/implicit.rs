@@ -27,10 +27,9 @@
 //! which keeps a restored run bit-identical to an uninterrupted one.
 
 use crate::error::{Error, Result};
-use crate::math::Real;
-use faer::linalg::matmul::matmul;
+use crate::math::{Real, product_into};
 use faer::linalg::solvers::Solve;
-use faer::{Accum, Mat, MatMut, MatRef, Par};
+use faer::{Accum, Mat, MatMut, MatRef};
 use std::sync::Arc;
 
 /// The operator `L0` of the free surface at the initial pose.
@@ -188,13 +187,12 @@ impl FrozenOperator {
             let m = d.ncols();
             let cols: Vec<Real> = parts.iter().flat_map(|p| p[b].iter().copied()).collect();
             let mut prod = vec![0.0; d.nrows() * k];
-            matmul(
+            product_into(
                 MatMut::from_column_major_slice_mut(&mut prod, d.nrows(), k),
                 Accum::Replace,
                 d.as_ref(),
                 MatRef::from_column_major_slice(&cols, m, k),
                 1.0,
-                Par::Seq,
             );
             for (c, o) in out.iter_mut().enumerate() {
                 o.push(prod[c * d.nrows()..(c + 1) * d.nrows()].to_vec());
@@ -255,13 +253,12 @@ impl FrozenOperator {
 /// `a x`.
 fn times(a: MatRef<'_, Real>, x: &[Real]) -> Vec<Real> {
     let mut z = vec![0.0; a.nrows()];
-    matmul(
+    product_into(
         MatMut::from_column_major_slice_mut(&mut z, a.nrows(), 1),
         Accum::Replace,
         a,
         MatRef::from_column_major_slice(x, a.ncols(), 1),
         1.0,
-        Par::Seq,
     );
     z
 }
@@ -286,14 +283,7 @@ impl FrozenJacobian {
                 let ac = Mat::<Real>::from_fn(n, n, |i, k| am[(i, k)] / gamma[k]);
                 let mut schur =
                     Mat::<Real>::from_fn(n, n, |i, k| -(a + b * (nu[i] + nu[k])) * d[(i, k)]);
-                matmul(
-                    schur.as_mut(),
-                    Accum::Add,
-                    ac.as_ref(),
-                    am.as_ref(),
-                    -1.0,
-                    Par::Seq,
-                );
+                product_into(schur.as_mut(), Accum::Add, ac.as_ref(), am.as_ref(), -1.0);
                 let rhs = Mat::<Real>::from_fn(n, 2 * n, |i, k| {
                     if k < n {
                         if i == k { 1.0 } else { 0.0 }

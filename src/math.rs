@@ -65,6 +65,89 @@ pub fn gauss_legendre(n: usize) -> (Vec<Real>, Vec<Real>) {
     (x, w)
 }
 
+/// `dst = alpha lhs rhs` (`Accum::Replace`) or `dst += alpha lhs rhs` (`Accum::Add`), on the
+/// calling thread: faer's product, except for one column with unit row strides, which goes to
+/// `column_axpys`: faer's matrix-vector path took 1.25 to 2 times as long on the operators of a
+/// step held in cache (73 x 165 to 180 x 180), and the same when they stream from memory.
+pub fn product_into(
+    mut dst: faer::MatMut<'_, Real>,
+    accum: faer::Accum,
+    lhs: faer::MatRef<'_, Real>,
+    rhs: faer::MatRef<'_, Real>,
+    alpha: Real,
+) {
+    if rhs.ncols() == 1 && lhs.row_stride() == 1 && rhs.row_stride() == 1 && dst.row_stride() == 1 {
+        let x = rhs.col(0).try_as_col_major().expect("unit stride");
+        let y = dst
+            .as_mut()
+            .col_mut(0)
+            .try_as_col_major_mut()
+            .expect("unit stride");
+        column_axpys(
+            lhs,
+            x.as_slice(),
+            y.as_slice_mut(),
+            alpha,
+            matches!(accum, faer::Accum::Add),
+        );
+    } else {
+        faer::linalg::matmul::matmul(dst, accum, lhs, rhs, alpha, faer::Par::Seq);
+    }
+}
+
+/// `y = alpha a x` (or `y += alpha a x` with `add`) for a column-major `a` with unit row stride:
+/// four columns at a time added into `y` (each element of `a` read once), compiled for the widest
+/// SIMD instruction set of the machine.
+fn column_axpys(a: faer::MatRef<'_, Real>, x: &[Real], y: &mut [Real], alpha: Real, add: bool) {
+    use faer::traits::pulp::{Arch, Simd, WithSimd};
+    struct Op<'a> {
+        a: faer::MatRef<'a, Real>,
+        x: &'a [Real],
+        y: &'a mut [Real],
+        alpha: Real,
+        add: bool,
+    }
+    impl WithSimd for Op<'_> {
+        type Output = ();
+        #[inline(always)]
+        fn with_simd<S: Simd>(self, _: S) {
+            let m = self.y.len();
+            let n = self.x.len();
+            let y = &mut self.y[..m];
+            if !self.add {
+                y.fill(0.0);
+            }
+            let a = self.a;
+            let col = |j: usize| &a.col(j).try_as_col_major().expect("unit stride").as_slice()[..m];
+            let xs = |j: usize| self.alpha * self.x[j];
+            let mut j = 0;
+            while j + 4 <= n {
+                let (c0, c1, c2, c3) = (col(j), col(j + 1), col(j + 2), col(j + 3));
+                let (x0, x1, x2, x3) = (xs(j), xs(j + 1), xs(j + 2), xs(j + 3));
+                for i in 0..m {
+                    y[i] += c0[i] * x0 + c1[i] * x1 + c2[i] * x2 + c3[i] * x3;
+                }
+                j += 4;
+            }
+            for j in j..n {
+                let (c, xj) = (col(j), xs(j));
+                for i in 0..m {
+                    y[i] += c[i] * xj;
+                }
+            }
+        }
+    }
+    assert_eq!(a.nrows(), y.len());
+    assert_eq!(a.ncols(), x.len());
+    Arch::new().dispatch(Op {
+        a,
+        x,
+        y,
+        alpha,
+        add,
+    });
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -76,6 +159,34 @@ mod tests {
             for p in 0..(2 * n) {
                 let q: f64 = x.iter().zip(&w).map(|(x, w)| w * x.powi(p as i32)).sum();
                 assert!((q - 1.0 / (p as f64 + 1.0)).abs() < 1e-14, "n={n} p={p}");
+            }
+        }
+    }
+
+    #[test]
+    fn product_into_matches_faer() {
+        use faer::{Accum, Mat};
+        for (m, n) in [(7, 0), (7, 1), (9, 5), (33, 18)] {
+            let a = Mat::<Real>::from_fn(m, n, |i, j| ((3 * i + 7 * j) as Real).sin());
+            let x = Mat::<Real>::from_fn(n, 1, |i, _| (i as Real).cos());
+            for accum in [Accum::Replace, Accum::Add] {
+                let mut ours = Mat::<Real>::from_fn(m, 1, |i, _| i as Real);
+                let mut theirs = ours.clone();
+                product_into(ours.as_mut(), accum, a.as_ref(), x.as_ref(), -0.5);
+                faer::linalg::matmul::matmul(
+                    theirs.as_mut(),
+                    accum,
+                    a.as_ref(),
+                    x.as_ref(),
+                    -0.5,
+                    faer::Par::Seq,
+                );
+                for i in 0..m {
+                    assert!(
+                        (ours[(i, 0)] - theirs[(i, 0)]).abs()
+                            <= 1e-14 * (1.0 + theirs[(i, 0)].abs())
+                    );
+                }
             }
         }
     }
