@@ -1074,24 +1074,15 @@ impl Bvp {
             let mut rows = vec![0.0; nf + nc];
             let mut trows = vec![0.0; nt];
             for (j, pj) in panels.iter().enumerate() {
-                let jm = nb - 1 - j;
-                if mirror_terms && jm < j {
-                    let image = a_fc.col_as_slice(jm)[1..].to_vec();
-                    let z = a_fc.col_as_slice_mut(j);
-                    z[0] = pj.length;
-                    for (a, m) in image.iter().enumerate() {
-                        z[1 + a] = Expansion::mirror_sign(a) * m;
-                    }
-                }
-                let qj = (!(mirror_terms && jm < j)).then(|| PanelQuadrature::new(pj));
-                if let (true, Some(ff)) = (mirrored && jm < j, far) {
-                    let image = a_cc.col_as_slice(jm)[..nb + nt].to_vec();
+                let image = (mirrored && nb - 1 - j < j).then_some(nb - 1 - j);
+                if let (Some(jm), Some(ff)) = (image, far) {
+                    let col_image = a_cc.col_as_slice(jm)[..nb + nt].to_vec();
                     let col = a_cc.col_as_slice_mut(j);
                     for i in 0..nb {
-                        col[i] = image[nb - 1 - i];
+                        col[i] = col_image[nb - 1 - i];
                     }
                     for t in 0..nt {
-                        col[nb + t] = image[nb + nt - 1 - t];
+                        col[nb + t] = col_image[nb + nt - 1 - t];
                     }
                     for i in 0..nb {
                         body_phi[(i, j)] = body_phi[(nb - 1 - i, jm)];
@@ -1099,14 +1090,20 @@ impl Bvp {
                     for t in 0..nt {
                         dz_direct[(t, j)] = dz_direct[(nt - 1 - t, jm)];
                     }
-                    if let Some(qj) = &qj {
-                        let z = a_fc.col_as_slice_mut(j);
-                        z[0] = pj.length;
-                        ff.exp.panel_moments(pj, qj, &mut z[1..]);
+                    let moments_image = a_fc.col_as_slice(jm)[1..].to_vec();
+                    let z = a_fc.col_as_slice_mut(j);
+                    z[0] = pj.length;
+                    if mirror_terms {
+                        for (a, m) in moments_image.iter().enumerate() {
+                            z[1 + a] = Expansion::mirror_sign(a) * m;
+                        }
+                    } else {
+                        ff.exp
+                            .panel_moments(pj, &PanelQuadrature::new(pj), &mut z[1..]);
                     }
                     continue;
                 }
-                let qj = qj.expect("computed unless mirrored");
+                let qj = PanelQuadrature::new(pj);
                 let col = a_cc.col_as_slice_mut(j);
                 let phi_col = body_phi.col_as_slice_mut(j);
                 qj.single_layer_many(
