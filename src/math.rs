@@ -66,9 +66,10 @@ pub fn gauss_legendre(n: usize) -> (Vec<Real>, Vec<Real>) {
 }
 
 /// `dst = alpha lhs rhs` (`Accum::Replace`) or `dst += alpha lhs rhs` (`Accum::Add`), on the
-/// calling thread: faer's product, except for one column with unit row strides, which goes to
-/// `column_axpys`: faer's matrix-vector path took 1.25 to 2 times as long on the operators of a
-/// step held in cache (73 x 165 to 180 x 180), and the same when they stream from memory.
+/// calling thread: faer's product, except for one column of a non-empty matrix with unit row
+/// strides, which goes to `column_axpys`: faer's matrix-vector path took 1.25 to 2 times as long
+/// on the operators of a step held in cache (73 x 165 to 180 x 180), and the same when they
+/// stream from memory.
 pub fn product_into(
     mut dst: faer::MatMut<'_, Real>,
     accum: faer::Accum,
@@ -76,7 +77,13 @@ pub fn product_into(
     rhs: faer::MatRef<'_, Real>,
     alpha: Real,
 ) {
-    if rhs.ncols() == 1 && lhs.row_stride() == 1 && rhs.row_stride() == 1 && dst.row_stride() == 1 {
+    if rhs.ncols() == 1
+        && lhs.nrows() > 0
+        && lhs.ncols() > 0
+        && lhs.row_stride() == 1
+        && rhs.row_stride() == 1
+        && dst.row_stride() == 1
+    {
         let x = rhs.col(0).try_as_col_major().expect("unit stride");
         let y = dst
             .as_mut()
@@ -166,7 +173,7 @@ mod tests {
     #[test]
     fn product_into_matches_faer() {
         use faer::{Accum, Mat};
-        for (m, n) in [(7, 0), (7, 1), (9, 5), (33, 18)] {
+        for (m, n) in [(0, 5), (7, 0), (7, 1), (9, 5), (33, 18)] {
             let a = Mat::<Real>::from_fn(m, n, |i, j| ((3 * i + 7 * j) as Real).sin());
             let x = Mat::<Real>::from_fn(n, 1, |i, _| (i as Real).cos());
             for accum in [Accum::Replace, Accum::Add] {
