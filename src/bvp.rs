@@ -112,14 +112,8 @@ impl MirroredF {
         if m < 2 || !m.is_multiple_of(2) {
             return None;
         }
-        let mirrored = (0..m).all(|i| {
-            let (a, b) = (fixed[i], fixed[m - 1 - i]);
-            nodes[a].x == -nodes[b].x
-                && nodes[a].y == nodes[b].y
-                && sources[a].x == -sources[b].x
-                && sources[a].y == sources[b].y
-        });
-        if !mirrored {
+        let at = |i: usize| fixed[i];
+        if !(laid_out_alike(nodes, m, at) && laid_out_alike(sources, m, at)) {
             return None;
         }
         let h = m / 2;
@@ -158,6 +152,15 @@ impl MirroredF {
             r[(m, c)] = even[(h, c)];
         }
     }
+}
+
+/// True when `points[at(i)]` is exactly the mirror image under y -> -y of
+/// `points[at(len - 1 - i)]` for every `i < len` (a set laid out alike on both sides).
+fn laid_out_alike(points: &[Vec2], len: usize, at: impl Fn(usize) -> usize) -> bool {
+    (0..len).all(|i| {
+        let (a, b) = (points[at(i)], points[at(len - 1 - i)]);
+        a.x == -b.x && a.y == b.y
+    })
 }
 
 /// With a core ([`FreeSurfaceBlock::with_core`]) the fixed set holds only the nodes at least
@@ -441,12 +444,10 @@ impl FreeSurfaceBlock {
         // set), G and dG/dz at (node i, source m) equal those at (n - 1 - i, n - 1 - m) bit for
         // bit (the differences of coordinates only change sign): the moved nodes of the second
         // half (`images`) take their rows and columns from their mirror images'.
-        let mirrored = (0..n).all(|k| {
-            let (a, b) = (self.sources[k], self.sources[n - 1 - k]);
-            a.x == -b.x && a.y == b.y
-        }) && moved
-            .iter()
-            .all(|&k| moved.binary_search(&(n - 1 - k)).is_ok());
+        let mirrored = laid_out_alike(&self.sources, n, |k| k)
+            && moved
+                .iter()
+                .all(|&k| moved.binary_search(&(n - 1 - k)).is_ok());
         let (own, images): (Vec<usize>, Vec<usize>) = if mirrored {
             moved.iter().partition(|&&k| k <= n - 1 - k)
         } else {
@@ -1060,10 +1061,7 @@ impl Bvp {
         // i <-> nb - 1 - i, node t <-> nt - 1 - t), the values the same.
         let mirrored = far.is_some()
             && wetted.is_mirror_symmetric()
-            && (0..nt).all(|t| {
-                let (a, b) = (block.nodes[targets[t]], block.nodes[targets[nt - 1 - t]]);
-                a.x == -b.x && a.y == b.y
-            });
+            && laid_out_alike(&block.nodes, nt, |t| targets[t]);
         // With the expansion's centre on the mirror line, the moments of a mirrored panel and
         // the inner functions at its midpoint are its image's times the functions' parities.
         let mirror_terms = mirrored && far.is_some_and(|ff| ff.exp.centre.x == 0.0);
