@@ -83,75 +83,155 @@ pub struct FixedPart {
     lu: Lu,
     /// With the fixed nodes laid out alike on both sides, F by its even and odd blocks (the
     /// solves with free-surface data of every step).
-    mirror: Option<MirroredF>,
+    mirror: Option<MirroredLu>,
     /// The expansion of the changing sources at the far fixed nodes, if there is a core.
     far: Option<FarField>,
 }
 
-/// F of a fixed set that is symmetric under the mirror y -> -y (fixed node `i` of the first half
-/// the mirror image of node `m - 1 - i`, sources at equal heights): G_ff commutes with the mirror,
-/// the zero-sum row sees only the even part, and F splits into
+/// An LU factorisation of a matrix that commutes with a mirror of its unknowns, by its even and
+/// odd blocks. The mirror reverses consecutive runs of the unknowns (`runs`, (start, length)
+/// each): F of a fixed set laid out alike on both sides of y = 0 (node `i` the image of
+/// `m - 1 - i`, C its own image), the Schur complement of a mirror-symmetric geometry (panel `i`
+/// the image of `nb - 1 - i`, changing node `k` of `mv - 1 - k`). With `image` that map,
+/// `A[(image[i], image[k])] == A[(i, k)]`, and `x = s + a`, `s` even (`s[image[i]] = s[i]`) and
+/// `a` odd, `A x = r` splits into
 ///
 /// ```text
-/// [[G_ll + G_lm, 1], [1^T, 0]] [s; C] = [r_s; r_C / 2],   (G_ll - G_lm) a = r_a,
+/// sum_k (A[(i, k)] + A[(i, image[k])]) s[k] = (r[i] + r[image[i]]) / 2,   i <= image[i],
+/// sum_k (A[(i, k)] - A[(i, image[k])]) a[k] = (r[i] - r[image[i]]) / 2,   i < image[i],
 /// ```
 ///
-/// on the first half of the nodes, `q = s + a` there and `s - a` at the mirror images,
-/// `r_s`, `r_a` the even and odd parts of the data (`G_lm` the columns of the mirror images):
-/// two factorisations of half the order, half the entries of F's factors for a solve.
-#[derive(Debug)]
-struct MirroredF {
+/// (the sums over the same representatives, the first halves of the runs; the middle of an odd
+/// run is its own image: it enters the even block once and the odd block not at all): two
+/// factorisations of half the order, a quarter of the work of the whole one, and half the
+/// entries of its factors for a solve. The blocks are those of `(A + J A J) / 2` (J the mirror),
+/// the nearest matrix that commutes with it: a matrix that does so to round-off (one formed by
+/// products) is split with a backward error of its asymmetry.
+#[derive(Debug, Clone)]
+struct MirroredLu {
+    runs: Vec<(usize, usize)>,
     even: Lu,
     odd: Lu,
 }
 
-impl MirroredF {
-    /// The split of `f` (fixed nodes then C, as in [`FixedPart`]) if `fixed` is mirrored.
-    fn new(f: &Mat<Real>, fixed: &[usize], nodes: &[Vec2], sources: &[Vec2]) -> Option<Self> {
-        let m = fixed.len();
-        if m < 2 || !m.is_multiple_of(2) {
-            return None;
+/// The even part of `u` on the representatives of `runs` ([`MirroredLu`]):
+/// `(u[i] + u[image[i]]) / 2`, `u[i]` itself at the middle of an odd run.
+fn fold_even(u: &[Real], runs: &[(usize, usize)], out: &mut [Real]) {
+    let mut o = 0;
+    for &(start, len) in runs {
+        let run = &u[start..start + len];
+        let h = len / 2;
+        for (x, (a, b)) in out[o..o + h]
+            .iter_mut()
+            .zip(run[..h].iter().zip(run.iter().rev()))
+        {
+            *x = 0.5 * (a + b);
         }
-        let at = |i: usize| fixed[i];
-        if !(laid_out_alike(nodes, m, at) && laid_out_alike(sources, m, at)) {
-            return None;
+        o += h;
+        if len % 2 == 1 {
+            out[o] = run[h];
+            o += 1;
         }
-        let h = m / 2;
-        let even = Mat::<Real>::from_fn(h + 1, h + 1, |i, k| match (i < h, k < h) {
-            (true, true) => f[(i, k)] + f[(i, m - 1 - k)],
-            (false, false) => 0.0,
-            _ => 1.0,
-        });
-        let odd = Mat::<Real>::from_fn(h, h, |i, k| f[(i, k)] - f[(i, m - 1 - k)]);
-        Some(Self {
+    }
+}
+
+/// The odd part of `u` on the representatives of `runs`: `(u[i] - u[image[i]]) / 2`.
+fn fold_odd(u: &[Real], runs: &[(usize, usize)], out: &mut [Real]) {
+    let mut o = 0;
+    for &(start, len) in runs {
+        let run = &u[start..start + len];
+        let h = len / 2;
+        for (x, (a, b)) in out[o..o + h]
+            .iter_mut()
+            .zip(run[..h].iter().zip(run.iter().rev()))
+        {
+            *x = 0.5 * (a - b);
+        }
+        o += h;
+    }
+}
+
+impl MirroredLu {
+    fn new(a: MatRef<'_, Real>, runs: Vec<(usize, usize)>) -> Self {
+        let n = a.nrows();
+        debug_assert_eq!(runs.iter().map(|r| r.1).sum::<usize>(), n);
+        let ne: usize = runs.iter().map(|r| r.1.div_ceil(2)).sum();
+        let no = n - ne;
+        let (mut even, mut odd) = (Mat::<Real>::zeros(ne, ne), Mat::<Real>::zeros(no, no));
+        let (mut u, mut v) = (vec![0.0; n], vec![0.0; n]);
+        let (mut ce, mut co) = (0, 0);
+        for &(start, len) in &runs {
+            for k in start..start + len.div_ceil(2) {
+                let km = 2 * start + len - 1 - k;
+                let (ak, am) = (column_of(a, k), column_of(a, km));
+                if k == km {
+                    fold_even(ak, &runs, even.col_as_slice_mut(ce));
+                } else {
+                    for i in 0..n {
+                        u[i] = ak[i] + am[i];
+                        v[i] = ak[i] - am[i];
+                    }
+                    fold_even(&u, &runs, even.col_as_slice_mut(ce));
+                    fold_odd(&v, &runs, odd.col_as_slice_mut(co));
+                    co += 1;
+                }
+                ce += 1;
+            }
+        }
+        Self {
+            runs,
             even: Lu::new(even),
             odd: Lu::new(odd),
-        })
+        }
     }
 
-    /// `F^-1 r` in place (`r`: fixed nodes, then the zero-sum row).
+    /// `A^-1 r` in place (`r` with unit row stride).
     fn solve_in_place(&self, mut r: MatMut<'_, Real>) {
-        let m = r.nrows() - 1;
-        let h = m / 2;
         let k = r.ncols();
-        let mut even = Mat::<Real>::from_fn(h + 1, k, |i, c| {
-            if i < h {
-                0.5 * (r[(i, c)] + r[(m - 1 - i, c)])
-            } else {
-                0.5 * r[(m, c)]
-            }
-        });
-        let mut odd = Mat::<Real>::from_fn(h, k, |i, c| 0.5 * (r[(i, c)] - r[(m - 1 - i, c)]));
+        let (ne, no) = (self.even.factors.nrows(), self.odd.factors.nrows());
+        let (mut even, mut odd) = (Mat::<Real>::zeros(ne, k), Mat::<Real>::zeros(no, k));
+        for c in 0..k {
+            let rc = column(r.as_mut(), c);
+            fold_even(rc, &self.runs, even.col_as_slice_mut(c));
+            fold_odd(rc, &self.runs, odd.col_as_slice_mut(c));
+        }
         self.even.solve_in_place(even.as_mut());
         self.odd.solve_in_place(odd.as_mut());
         for c in 0..k {
-            for i in 0..h {
-                r[(i, c)] = even[(i, c)] + odd[(i, c)];
-                r[(m - 1 - i, c)] = even[(i, c)] - odd[(i, c)];
+            let rc = column(r.as_mut(), c);
+            let (s, a) = (even.col_as_slice(c), odd.col_as_slice(c));
+            let (mut e, mut o) = (0, 0);
+            for &(start, len) in &self.runs {
+                let run = &mut rc[start..start + len];
+                let h = len / 2;
+                for r in 0..h {
+                    run[r] = s[e + r] + a[o + r];
+                    run[len - 1 - r] = s[e + r] - a[o + r];
+                }
+                if len % 2 == 1 {
+                    run[h] = s[e + h];
+                }
+                e += len.div_ceil(2);
+                o += h;
             }
-            r[(m, c)] = even[(h, c)];
         }
     }
+}
+
+/// Column `c` of `r` as a slice (`r` with unit row stride, as every matrix of this module).
+fn column(r: MatMut<'_, Real>, c: usize) -> &mut [Real] {
+    r.col_mut(c)
+        .try_as_col_major_mut()
+        .expect("a column-major matrix")
+        .as_slice_mut()
+}
+
+/// Column `c` of `a` as a slice (unit row stride).
+fn column_of(a: MatRef<'_, Real>, c: usize) -> &[Real] {
+    a.col(c)
+        .try_as_col_major()
+        .expect("a column-major matrix")
+        .as_slice()
 }
 
 /// True when `points[at(i)]` is exactly the mirror image under y -> -y of
@@ -373,7 +453,14 @@ impl FixedPart {
             (false, false) => 0.0,
             _ => 1.0,
         });
-        let mirror = MirroredF::new(&f, &fixed, nodes, sources);
+        // F commutes with the mirror when the fixed nodes and their sources are laid out alike
+        // (G_ff's entries then equal their images' bit for bit, and C is its own image).
+        let at = |i: usize| fixed[i];
+        let mirror = (m >= 2
+            && m.is_multiple_of(2)
+            && laid_out_alike(nodes, m, at)
+            && laid_out_alike(sources, m, at))
+        .then(|| MirroredLu::new(f.as_ref(), vec![(0, m), (m, 1)]));
         let lu = Lu::new(f);
         let mut probe = Mat::<Real>::from_fn(m + 1, 1, |i, _| 1.0 + i as Real);
         lu.solve_in_place(probe.as_mut());
@@ -631,8 +718,32 @@ enum Factors {
         /// F^-1 A_fc.
         w: Coupling,
         /// A_cc - A_cf F^-1 A_fc.
-        schur: Lu,
+        schur: SchurLu,
     },
+}
+
+/// The factorised Schur complement: whole, or by its even and odd blocks when the changing
+/// system commutes with the mirror (`Assembly::schur_runs`).
+#[derive(Debug, Clone)]
+enum SchurLu {
+    Whole(Lu),
+    Mirrored(Box<MirroredLu>),
+}
+
+impl SchurLu {
+    fn new(s: Mat<Real>, runs: Option<&[(usize, usize)]>) -> Self {
+        match runs {
+            Some(runs) => SchurLu::Mirrored(Box::new(MirroredLu::new(s.as_ref(), runs.to_vec()))),
+            None => SchurLu::Whole(Lu::new(s)),
+        }
+    }
+
+    fn solve_in_place(&self, r: MatMut<'_, Real>) {
+        match self {
+            SchurLu::Whole(lu) => lu.solve_in_place(r),
+            SchurLu::Mirrored(m) => m.solve_in_place(r),
+        }
+    }
 }
 
 /// `W = F^-1 A_fc`, dense or, with the far field, as `[(F^-1 Y) Z | W_still]` in the columns of
@@ -700,6 +811,13 @@ pub struct Assembly {
     body_phi: BodyPhi,
     dz_body: DzBody,
     mirrored: bool,
+    /// The runs of the changing unknowns that the mirror reverses ([`MirroredLu`]; the body
+    /// panels, the changing nodes) when the whole changing system commutes with it: the panels
+    /// assembled from their images with the expansion's centre on the mirror line, the changing
+    /// nodes and sources laid out alike on both sides, F split by its mirror, and the expanded
+    /// and still nodes paired alike. Its Schur complement then commutes with the mirror to
+    /// round-off (the products that form it).
+    schur_runs: Option<Vec<(usize, usize)>>,
 }
 
 #[derive(Debug, Clone)]
@@ -969,7 +1087,7 @@ impl Bvp {
                     a_cf,
                     p,
                     w,
-                    schur: Lu::new(a_cc),
+                    schur: SchurLu::new(a_cc, asm.schur_runs.as_deref()),
                 }
             }
         };
@@ -1065,6 +1183,17 @@ impl Bvp {
         // With the expansion's centre on the mirror line, the moments of a mirrored panel and
         // the inner functions at its midpoint are its image's times the functions' parities.
         let mirror_terms = mirrored && far.is_some_and(|ff| ff.exp.centre.x == 0.0);
+        let schur_runs = match (far, fixed) {
+            (Some(ff), Some(f))
+                if mirror_terms
+                    && f.is_mirrored()
+                    && laid_out_alike(&block.sources, nt, |t| targets[t])
+                    && (0..nt).all(|k| ff.zcol[k].is_some() == ff.zcol[nt - 1 - k].is_some()) =>
+            {
+                Some(vec![(0, nb), (nb, nt)])
+            }
+            _ => None,
+        };
         {
             let mut scratch = Scratch::default();
             let (mut s, mut gx, mut gz) = (vec![0.0; nb], vec![0.0; nb], vec![0.0; nb]);
@@ -1155,15 +1284,35 @@ impl Bvp {
                 if !changing && far.is_some() {
                     continue;
                 }
+                // Of a mirror pair of changing sources, the second takes its rows on the body
+                // from the first (mirrored), as the body panels' columns do: the changing system
+                // then commutes with the mirror to round-off ([`MirroredLu`]), not only to the
+                // geometry's asymmetry.
+                let image = schur_runs
+                    .as_ref()
+                    .map(|_| 2 * nb + nt - 1 - jm)
+                    .filter(|&ji| changing && ji < jm);
+                if let Some(ji) = image {
+                    for i in 0..nb {
+                        gx[i] = a_cc[(nb - 1 - i, ji)];
+                        gz[i] = body_phi[(nb - 1 - i, ji)];
+                    }
+                    let col = a_cc.col_as_slice_mut(jm);
+                    col[..nb].copy_from_slice(&gx);
+                    body_phi.col_as_slice_mut(jm).copy_from_slice(&gz);
+                }
                 let col = if changing {
                     a_cc.col_as_slice_mut(jm)
                 } else {
                     a_cf.col_as_slice_mut(jm)
                 };
-                let phi_col = body_phi.col_as_slice_mut(if far.is_some() { jm } else { nb + m });
-                point_sources(*y, &bx, &bz, phi_col, &mut gx, &mut gz);
-                for (i, pi) in panels.iter().enumerate() {
-                    col[i] = Vec2::new(gx[i], gz[i]).dot(&pi.n);
+                if image.is_none() {
+                    let phi_col =
+                        body_phi.col_as_slice_mut(if far.is_some() { jm } else { nb + m });
+                    point_sources(*y, &bx, &bz, phi_col, &mut gx, &mut gz);
+                    for (i, pi) in panels.iter().enumerate() {
+                        col[i] = Vec2::new(gx[i], gz[i]).dot(&pi.n);
+                    }
                 }
                 let gm = block.g.col_as_slice(m);
                 if changing {
@@ -1284,6 +1433,7 @@ impl Bvp {
             body_phi,
             dz_body,
             mirrored,
+            schur_runs,
         })
     }
 
@@ -1316,6 +1466,18 @@ impl Bvp {
                 }
             }
         }
+    }
+
+    /// True when the Schur complement was factorised by its even and odd blocks (a
+    /// mirror-symmetric geometry assembled from its images, [`Assembly::mirrored`]).
+    pub fn schur_is_mirrored(&self) -> bool {
+        matches!(
+            self.factors,
+            Factors::Schur {
+                schur: SchurLu::Mirrored(_),
+                ..
+            }
+        )
     }
 
     /// Number of body unknowns.
@@ -1600,5 +1762,37 @@ impl Lu {
             Par::Seq,
             MemStack::new(&mut mem),
         );
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The even and odd blocks solve a matrix that commutes with a mirror of runs (odd and even
+    /// lengths, a run of one) as its whole LU does.
+    #[test]
+    fn mirrored_lu_solves_as_the_whole_lu() {
+        let runs = vec![(0, 7), (7, 4), (11, 1), (12, 5)];
+        let n = 17;
+        let image: Vec<usize> = runs.iter().flat_map(|&(s, l)| (s..s + l).rev()).collect();
+        let a0 = Mat::<Real>::from_fn(n, n, |i, k| {
+            (0.3 * i as Real + 0.7 * k as Real).sin() + if i == k { 4.0 } else { 0.0 }
+        });
+        let a = Mat::<Real>::from_fn(n, n, |i, k| a0[(i, k)] + a0[(image[i], image[k])]);
+        let r = Mat::<Real>::from_fn(n, 3, |i, c| (1.0 + i as Real * (c + 1) as Real).cos());
+        let (mut x, mut y) = (r.clone(), r.clone());
+        MirroredLu::new(a.as_ref(), runs).solve_in_place(x.as_mut());
+        Lu::new(a.clone()).solve_in_place(y.as_mut());
+        let ax = &a * &x;
+        for c in 0..3 {
+            for i in 0..n {
+                assert!((x[(i, c)] - y[(i, c)]).abs() < 1e-13, "x[{i}, {c}]");
+                assert!(
+                    (ax[(i, c)] - r[(i, c)]).abs() < 1e-13,
+                    "residual at {i}, {c}"
+                );
+            }
+        }
     }
 }

@@ -3,9 +3,10 @@
 //! their rows of the moving sources come from the multipole expansion, and each step factorises
 //! only the Schur complement on the body panels and the nearer nodes. Its solutions must be as
 //! backward-stable as a partial-pivoting LU of the whole matrix: normwise backward error below
-//! 1e-15 and within 4x the whole LU's (measured 3.3e-18..1.2e-17 against 2.7e-17..3.1e-17, F
-//! solved by its mirrored blocks and the circle's panels in heave assembled from their mirror
-//! images; 9.5e-18..2.4e-17 with F's LU); the
+//! 1e-15 and within 4x the whole LU's (measured 4.1e-18..1.6e-17 against 2.7e-17..3.4e-17, F
+//! solved by its mirrored blocks, the circle's panels in heave assembled from their mirror
+//! images and its Schur complement factorised by its even and odd blocks; 9.5e-18..2.4e-17 with
+//! F's LU); the
 //! expanded matrix must agree with the directly assembled one to the direct far-field rules'
 //! accuracy (1e-11 of the largest coefficient; measured 1e-15 for the box, 1.6e-13 for the
 //! circle's arcs), and the solution with the whole LU's of the direct matrix within 1e-8
@@ -52,6 +53,12 @@ fn check(mut c: Config, what: &str, mirrored: bool) {
     // A symmetric section in heave stays symmetric: half the body panels take their integrals
     // from their mirror images.
     assert_eq!(asm.mirrored(), mirrored, "{what}: mirrored assembly");
+    // ... and their Schur complement is factorised by its even and odd blocks.
+    assert_eq!(
+        geo.bvp.schur_is_mirrored(),
+        mirrored,
+        "{what}: Schur complement split by the mirror"
+    );
     let expanded = asm.matrix(&geo.block);
     // The exact matrix: every coefficient evaluated directly.
     let mut whole = (*geo.block).clone();
