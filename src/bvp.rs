@@ -56,6 +56,11 @@ pub struct FreeSurfaceBlock {
     pub fixed: Option<Arc<FixedPart>>,
     /// The core of the multipole expansion ([`FreeSurfaceBlock::with_core`]).
     core: Option<Expansion>,
+    /// `gz` by its even and odd blocks on the first half of the nodes when the grid is laid out
+    /// alike on both sides of y = 0 (its entries then equal their mirror images' bit for bit):
+    /// the products of every evaluation read half the entries. Kept with `gz` by
+    /// [`FreeSurfaceBlock::new`] and [`FreeSurfaceBlock::update`].
+    gz_mirror: Option<[Mat<Real>; 2]>,
 }
 
 /// The rows and columns of the free-surface nodes that never move (the nodes that do not follow
@@ -578,7 +583,88 @@ impl FreeSurfaceBlock {
                 a.col_as_slice_mut(k).copy_from_slice(&image);
             }
         }
+        if !mirrored {
+            self.gz_mirror = None;
+        } else if self.gz_mirror.is_some() {
+            self.split_gz(&own);
+        } else {
+            self.split_gz(&(0..n / 2).collect::<Vec<_>>());
+        }
         self.refresh_fixed(fs);
+    }
+
+    /// Recompute the rows and columns `reps` (nodes of the first half) of the even and odd blocks
+    /// of `gz` ([`FreeSurfaceBlock::gz_mirror`]), all of them when there are none yet; the grid
+    /// laid out alike on both sides (an odd number of nodes has no split).
+    fn split_gz(&mut self, reps: &[usize]) {
+        let n = self.gz.nrows();
+        if n < 2 || !n.is_multiple_of(2) {
+            self.gz_mirror = None;
+            return;
+        }
+        let h = n / 2;
+        let gz = &self.gz;
+        let blocks = self
+            .gz_mirror
+            .get_or_insert_with(|| [Mat::zeros(h, h), Mat::zeros(h, h)]);
+        for (b, sign) in [(0, 1.0), (1, -1.0)] {
+            let m = &mut blocks[b];
+            for &k in reps {
+                for c in 0..h {
+                    m[(k, c)] = gz[(k, c)] + sign * gz[(k, n - 1 - c)];
+                }
+                let (own, image) = (gz.col_as_slice(k), gz.col_as_slice(n - 1 - k));
+                let col = m.col_as_slice_mut(k);
+                for i in 0..h {
+                    col[i] = own[i] + sign * image[i];
+                }
+            }
+        }
+    }
+
+    /// dphi/dz at the nodes due to the free-surface sources of strengths `q`.
+    pub fn dz_of_sources(&self, q: &[Real]) -> Vec<Real> {
+        let n = self.nodes.len();
+        let mut out = vec![0.0; n];
+        self.add_gz_times(
+            MatRef::from_column_major_slice(q, n, 1),
+            MatMut::from_column_major_slice_mut(&mut out, n, 1),
+        );
+        out
+    }
+
+    /// Whether `gz` is also held by its even and odd blocks (a grid laid out alike on both
+    /// sides).
+    pub fn is_gz_mirrored(&self) -> bool {
+        self.gz_mirror.is_some()
+    }
+
+    /// `out += gz q` (`q` free-surface source strengths, `out` nodes).
+    fn add_gz_times(&self, q: MatRef<'_, Real>, mut out: MatMut<'_, Real>) {
+        let Some([even, odd]) = &self.gz_mirror else {
+            product_into(out, Accum::Add, self.gz.as_ref(), q, 1.0);
+            return;
+        };
+        let (n, k) = (q.nrows(), q.ncols());
+        let h = n / 2;
+        let runs = [(0, n)];
+        let (mut qe, mut qo) = (Mat::<Real>::zeros(h, k), Mat::<Real>::zeros(h, k));
+        for c in 0..k {
+            let qc = column_of(q, c);
+            fold_even(qc, &runs, qe.col_as_slice_mut(c));
+            fold_odd(qc, &runs, qo.col_as_slice_mut(c));
+        }
+        let (mut pe, mut po) = (Mat::<Real>::zeros(h, k), Mat::<Real>::zeros(h, k));
+        product_into(pe.as_mut(), Accum::Replace, even.as_ref(), qe.as_ref(), 1.0);
+        product_into(po.as_mut(), Accum::Replace, odd.as_ref(), qo.as_ref(), 1.0);
+        for c in 0..k {
+            let oc = column(out.as_mut(), c);
+            let (e, o) = (pe.col_as_slice(c), po.col_as_slice(c));
+            for i in 0..h {
+                oc[i] += e[i] + o[i];
+                oc[n - 1 - i] += e[i] - o[i];
+            }
+        }
     }
 
     /// Compute the block of a grid.
@@ -622,14 +708,19 @@ impl FreeSurfaceBlock {
             core.as_ref(),
         )
         .map(Arc::new);
-        Self {
+        let mut b = Self {
             g,
             gz,
             sources,
             nodes,
             fixed,
             core,
+            gz_mirror: None,
+        };
+        if laid_out_alike(&b.sources, n, |k| k) {
+            b.split_gz(&(0..n / 2).collect::<Vec<_>>());
         }
+        b
     }
 
     /// Keep the fixed part if the grid's moving set is the one it was built for, else rebuild it.
@@ -1639,7 +1730,7 @@ impl Bvp {
         let mut out = Mat::<Real>::zeros(nf, k);
         if nf > 0 {
             self.dz_body_times(sigma.as_ref(), out.as_mut());
-            product_into(out.as_mut(), Accum::Add, block.gz.as_ref(), q.as_ref(), 1.0);
+            block.add_gz_times(q.as_ref(), out.as_mut());
         }
         (0..k).map(|c| out.col_as_slice(c).to_vec()).collect()
     }
@@ -1656,13 +1747,7 @@ impl Bvp {
             sigma,
             MatMut::from_column_major_slice_mut(&mut out, self.nf, 1),
         );
-        product_into(
-            MatMut::from_column_major_slice_mut(&mut out, self.nf, 1),
-            Accum::Add,
-            block.gz.as_ref(),
-            q,
-            1.0,
-        );
+        block.add_gz_times(q, MatMut::from_column_major_slice_mut(&mut out, self.nf, 1));
         out
     }
 }

@@ -218,8 +218,36 @@ fn updated_free_surface_block_is_the_new_block_bit_for_bit() {
         assert_eq!(alike, mirrored);
         assert!(fs.moved_from(&rest));
         let mut b = FreeSurfaceBlock::new(&rest);
+        assert!(b.is_gz_mirrored(), "the grid at rest is laid out alike");
         b.update(&fs);
         let fresh = FreeSurfaceBlock::new(&fs);
+        // dphi/dz from the sources by the even and odd blocks of dG/dz (kept with its updated
+        // rows and columns) or by dG/dz itself, as the whole product; also after a block that
+        // was not split is updated back to one laid out alike.
+        assert_eq!(b.is_gz_mirrored(), mirrored);
+        let q: Vec<f64> = (0..n).map(|k| (0.37 * k as f64).sin() + 0.2).collect();
+        let dz_whole = |blk: &FreeSurfaceBlock| -> Vec<f64> {
+            (0..n)
+                .map(|i| (0..n).map(|m| blk.gz[(i, m)] * q[m]).sum())
+                .collect()
+        };
+        let agree = |blk: &FreeSurfaceBlock, what: &str| {
+            let (split, whole) = (blk.dz_of_sources(&q), dz_whole(blk));
+            let scale = whole.iter().fold(0.0f64, |a, v| a.max(v.abs()));
+            for i in 0..n {
+                assert!(
+                    (split[i] - whole[i]).abs() < 1e-13 * scale,
+                    "{what}: dphi/dz at node {i}: {} against {}",
+                    split[i],
+                    whole[i]
+                );
+            }
+        };
+        agree(&b, "updated block");
+        let mut back = b.clone();
+        back.update(&rest);
+        assert!(back.is_gz_mirrored());
+        agree(&back, "block updated back to rest");
         for k in 0..n {
             for i in 0..n {
                 assert_eq!(
