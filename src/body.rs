@@ -64,12 +64,14 @@ pub fn phi_neumann(w: &WettedSurface, k: &Kinematics) -> Vec<Real> {
         .collect()
 }
 
-/// Finite-difference weights (Fornberg 1988) at `x0` for the nodes `x`: returns the weights of
-/// the first and second derivatives.
-fn fd_weights(x0: Real, x: &[Real]) -> (Vec<Real>, Vec<Real>) {
+/// Finite-difference weights (Fornberg 1988) at `x0` for the nodes `x` (at most
+/// [`STENCIL`]): returns the weights of the first and second derivatives (the first `x.len()`
+/// entries).
+fn fd_weights(x0: Real, x: &[Real]) -> ([Real; STENCIL], [Real; STENCIL]) {
     let n = x.len();
+    assert!(n <= STENCIL, "a stencil of {n} nodes");
     // c[j][k]: weight of node j for derivative k (k = 0, 1, 2).
-    let mut c = vec![[0.0; 3]; n];
+    let mut c = [[0.0; 3]; STENCIL];
     let mut c1 = 1.0;
     let mut c4 = x[0] - x0;
     c[0][0] = 1.0;
@@ -95,8 +97,8 @@ fn fd_weights(x0: Real, x: &[Real]) -> (Vec<Real>, Vec<Real>) {
         c1 = c2;
     }
     (
-        c.iter().map(|w| w[1]).collect(),
-        c.iter().map(|w| w[2]).collect(),
+        std::array::from_fn(|j| c[j][1]),
+        std::array::from_fn(|j| c[j][2]),
     )
 }
 
@@ -122,10 +124,13 @@ pub fn tangential_derivatives(w: &WettedSurface, v: &[Real]) -> (Vec<Real>, Vec<
 pub struct Stencil {
     panel: usize,
     len: usize,
-    idx: [usize; 5],
-    w1: [Real; 5],
-    w2: [Real; 5],
+    idx: [usize; STENCIL],
+    w1: [Real; STENCIL],
+    w2: [Real; STENCIL],
 }
+
+/// Nodes of the widest finite-difference stencil.
+const STENCIL: usize = 5;
 
 /// The stencils of [`tangential_derivatives`] on `w` (none on pieces of fewer than three panels).
 fn stencils(w: &WettedSurface) -> Vec<Stencil> {
@@ -149,37 +154,38 @@ fn stencils(w: &WettedSurface) -> Vec<Stencil> {
         let half = m / 2;
         for i in r.clone() {
             let x0 = w.panels[i].s;
-            let (idx, xs): (Vec<usize>, Vec<Real>) = if closed_single {
-                (0..m)
-                    .map(|k| {
-                        let off = k as isize - half as isize;
-                        let j = (i as isize + off).rem_euclid(n as isize) as usize;
-                        let mut s = w.panels[j].s;
-                        if off < 0 && j > i {
-                            s -= per;
-                        }
-                        if off > 0 && j < i {
-                            s += per;
-                        }
-                        (j, s)
-                    })
-                    .unzip()
+            let (mut idx, mut xs) = ([0; STENCIL], [0.0; STENCIL]);
+            let start = if closed_single {
+                0
             } else {
-                let start = i.saturating_sub(half).max(r.start).min(r.end - m);
-                (start..start + m).map(|j| (j, w.panels[j].s)).unzip()
+                i.saturating_sub(half).max(r.start).min(r.end - m)
             };
-            let (w1, w2) = fd_weights(x0, &xs);
-            let mut st = Stencil {
+            for k in 0..m {
+                let (j, s) = if closed_single {
+                    let off = k as isize - half as isize;
+                    let j = (i as isize + off).rem_euclid(n as isize) as usize;
+                    let mut s = w.panels[j].s;
+                    if off < 0 && j > i {
+                        s -= per;
+                    }
+                    if off > 0 && j < i {
+                        s += per;
+                    }
+                    (j, s)
+                } else {
+                    (start + k, w.panels[start + k].s)
+                };
+                idx[k] = j;
+                xs[k] = s;
+            }
+            let (w1, w2) = fd_weights(x0, &xs[..m]);
+            out.push(Stencil {
                 panel: i,
                 len: m,
-                idx: [0; 5],
-                w1: [0.0; 5],
-                w2: [0.0; 5],
-            };
-            st.idx[..m].copy_from_slice(&idx);
-            st.w1[..m].copy_from_slice(&w1);
-            st.w2[..m].copy_from_slice(&w2);
-            out.push(st);
+                idx,
+                w1,
+                w2,
+            });
         }
     }
     out

@@ -24,12 +24,13 @@ pub struct ForceWeights {
 impl ForceWeights {
     /// Integrate over the panels of `w`, moments about `origin`.
     pub fn new(w: &WettedSurface, origin: Vec2) -> Self {
-        let (gx, gw) = gauss_legendre(8);
+        static RULE: std::sync::OnceLock<(Vec<Real>, Vec<Real>)> = std::sync::OnceLock::new();
+        let (gx, gw) = RULE.get_or_init(|| gauss_legendre(8));
         let mut normal = Vec::with_capacity(w.len());
         let mut z_normal = [0.0; 3];
         for p in &w.panels {
             let mut ni = [[0.0; 3]; 3];
-            for ((q, n, ds), x) in p.quadrature(&gx, &gw).into_iter().zip(&gx) {
+            for ((q, n, ds), x) in p.quadrature(gx, gw).zip(gx) {
                 let m = [n.x, n.y, cross(q - origin, n)];
                 let off = (x - 0.5) * p.length;
                 for k in 0..3 {

@@ -459,8 +459,26 @@ pub struct PanelQuadrature {
     /// Arc midpoint and length (unused for straight panels).
     mid: Vec2,
     len: Real,
-    /// Points `q` and weights `w ds` of the 3-, 4- and 8-point rules over the whole arc.
-    rules: [Vec<(Vec2, Real)>; 3],
+    /// Points `q` and weights `w ds` of the 3-, 4- and 8-point rules over the whole arc, one
+    /// after the other ([`PanelQuadrature::rule_points`]).
+    points: [(Vec2, Real); 15],
+}
+
+/// The orders of a panel's top-level rules and where their points start in
+/// `PanelQuadrature::points`.
+const TOP_RULES: [(usize, usize); 3] = [(3, 0), (4, 3), (8, 7)];
+
+/// The points of the top-level rules ([`TOP_RULES`]) mapped from the unit interval: `map(x, w)`
+/// of each Gauss point `x` and weight `w` on [0, 1].
+fn top_rule_points(map: impl Fn(Real, Real) -> (Vec2, Real)) -> [(Vec2, Real); 15] {
+    let mut out = [(Vec2::zeros(), 0.0); 15];
+    for (n, start) in TOP_RULES {
+        let g = rule(n);
+        for (o, (&gx, &gw)) in out[start..start + n].iter_mut().zip(g.x.iter().zip(&g.w)) {
+            *o = map(gx, gw);
+        }
+    }
+    out
 }
 
 impl PanelQuadrature {
@@ -472,17 +490,10 @@ impl PanelQuadrature {
             PanelShape::Straight => {
                 let (a, b) = (panel.a, panel.b);
                 let len = panel.length;
-                let points = |n: usize| {
-                    let g = rule(n);
-                    g.x.iter()
-                        .zip(&g.w)
-                        .map(|(&gx, &gw)| (a + (b - a) * gx, gw * len))
-                        .collect()
-                };
                 Self {
                     mid: panel.mid,
                     len,
-                    rules: [points(3), points(4), points(8)],
+                    points: top_rule_points(|gx, gw| (a + (b - a) * gx, gw * len)),
                 }
             }
             PanelShape::Arc {
@@ -494,20 +505,13 @@ impl PanelQuadrature {
                 let pm = 0.5 * (phi0 + phi1);
                 let em = unit(pm);
                 let len = radius * (phi1 - phi0);
-                let points = |n: usize| {
-                    let g = rule(n);
-                    g.x.iter()
-                        .zip(&g.w)
-                        .map(|(&gx, &gw)| {
-                            let e = turn(em, (phi1 - phi0) * (gx - 0.5));
-                            (centre + e * radius, gw * len)
-                        })
-                        .collect()
-                };
                 Self {
                     mid: centre + em * radius,
                     len,
-                    rules: [points(3), points(4), points(8)],
+                    points: top_rule_points(|gx, gw| {
+                        let e = turn(em, (phi1 - phi0) * (gx - 0.5));
+                        (centre + e * radius, gw * len)
+                    }),
                 }
             }
         }
@@ -515,7 +519,13 @@ impl PanelQuadrature {
 
     /// The points and weights (`w ds`) of the panel's 8-point Gauss rule.
     pub fn eight_point(&self) -> &[(Vec2, Real)] {
-        &self.rules[2]
+        self.rule_points(2)
+    }
+
+    /// The points and weights of top-level rule `r` (of [`TOP_RULES`]).
+    fn rule_points(&self, r: usize) -> &[(Vec2, Real)] {
+        let (n, start) = TOP_RULES[r];
+        &self.points[start..start + n]
     }
 
     /// S and grad S of `panel` (the panel this was built from) at `x`, x not on the panel.
@@ -524,7 +534,7 @@ impl PanelQuadrature {
         let dist = (x - self.mid).norm();
         if dist > 1.6 * self.len {
             let mut acc = Sum2::<Real, Vec2>::default();
-            for &(q, w) in &self.rules[far_rule(dist, self.len)] {
+            for &(q, w) in self.rule_points(far_rule(dist, self.len)) {
                 acc += single_layer_kernel(x, q, w);
             }
             return (acc.0, acc.1);
@@ -621,7 +631,14 @@ impl PanelQuadrature {
             w.gx.resize(m, 0.0);
             w.gz.clear();
             w.gz.resize(m, 0.0);
-            rule_sums(&self.rules[r], &w.x, &w.z, &mut w.s, &mut w.gx, &mut w.gz);
+            rule_sums(
+                self.rule_points(r),
+                &w.x,
+                &w.z,
+                &mut w.s,
+                &mut w.gx,
+                &mut w.gz,
+            );
             for (t, &i) in idx.iter().enumerate() {
                 s[i] = w.s[t];
                 gx[i] = w.gx[t];

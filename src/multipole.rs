@@ -132,11 +132,8 @@ impl Expansion {
         out.fill(0.0);
         if panel.length > SHORT_PANEL * self.radius {
             let (gx, gw) = RULE16.get_or_init(|| gauss_legendre(16));
-            let points: Vec<(Vec2, Real)> = panel
-                .quadrature(gx, gw)
-                .into_iter()
-                .map(|(q, _, w)| (q, w))
-                .collect();
+            let points: Vec<(Vec2, Real)> =
+                panel.quadrature(gx, gw).map(|(q, _, w)| (q, w)).collect();
             self.add_inner_sum(&points, out);
         } else {
             self.add_inner_sum(quad.eight_point(), out);

@@ -82,29 +82,26 @@ pub struct Panel {
 }
 
 impl Panel {
-    /// Gauss points of the panel: (point, normal into the body, weight = ds).
-    pub fn quadrature(&self, gx: &[Real], gw: &[Real]) -> Vec<(Vec2, Vec2, Real)> {
-        match self.shape {
-            PanelShape::Straight => gx
-                .iter()
-                .zip(gw)
-                .map(|(&x, &w)| (self.a + (self.b - self.a) * x, self.n, w * self.length))
-                .collect(),
+    /// Gauss points of the panel: (point, normal into the body, weight = ds) at the points `gx`
+    /// with weights `gw` of a rule on [0, 1].
+    pub fn quadrature<'a>(
+        &'a self,
+        gx: &'a [Real],
+        gw: &'a [Real],
+    ) -> impl Iterator<Item = (Vec2, Vec2, Real)> + 'a {
+        gx.iter().zip(gw).map(|(&x, &w)| match self.shape {
+            PanelShape::Straight => (self.a + (self.b - self.a) * x, self.n, w * self.length),
             PanelShape::Arc {
                 centre,
                 radius,
                 phi0,
                 phi1,
-            } => gx
-                .iter()
-                .zip(gw)
-                .map(|(&x, &w)| {
-                    let phi = phi0 + (phi1 - phi0) * x;
-                    let e = Vec2::new(phi.cos(), phi.sin());
-                    (centre + e * radius, -e, w * radius * (phi1 - phi0))
-                })
-                .collect(),
-        }
+            } => {
+                let phi = phi0 + (phi1 - phi0) * x;
+                let e = Vec2::new(phi.cos(), phi.sin());
+                (centre + e * radius, -e, w * radius * (phi1 - phi0))
+            }
+        })
     }
 }
 
