@@ -109,9 +109,9 @@ pub struct FixedPart {
 /// (the sums over the same representatives, the first halves of the runs; the middle of an odd
 /// run is its own image: it enters the even block once and the odd block not at all): two
 /// factorisations of half the order, a quarter of the work of the whole one, and half the
-/// entries of its factors for a solve. The blocks are those of `(A + J A J) / 2` (J the mirror),
-/// the nearest matrix that commutes with it: a matrix that does so to round-off (one formed by
-/// products) is split with a backward error of its asymmetry.
+/// entries of its factors for a solve. The blocks are formed from the representatives' rows
+/// alone: a matrix that commutes with the mirror to round-off (one formed by products) is split
+/// with a backward error of its asymmetry, and its other rows need not be formed.
 #[derive(Debug, Clone)]
 struct MirroredLu {
     runs: Vec<(usize, usize)>,
@@ -157,30 +157,40 @@ fn fold_odd(u: &[Real], runs: &[(usize, usize)], out: &mut [Real]) {
 }
 
 impl MirroredLu {
+    /// From `a`, of which only the representatives' rows are read (the first halves of the
+    /// runs, with the middle of an odd run for the even block).
     fn new(a: MatRef<'_, Real>, runs: Vec<(usize, usize)>) -> Self {
         let n = a.nrows();
         debug_assert_eq!(runs.iter().map(|r| r.1).sum::<usize>(), n);
         let ne: usize = runs.iter().map(|r| r.1.div_ceil(2)).sum();
         let no = n - ne;
         let (mut even, mut odd) = (Mat::<Real>::zeros(ne, ne), Mat::<Real>::zeros(no, no));
-        let (mut u, mut v) = (vec![0.0; n], vec![0.0; n]);
         let (mut ce, mut co) = (0, 0);
         for &(start, len) in &runs {
             for k in start..start + len.div_ceil(2) {
                 let km = 2 * start + len - 1 - k;
                 let (ak, am) = (column_of(a, k), column_of(a, km));
-                if k == km {
-                    fold_even(ak, &runs, even.col_as_slice_mut(ce));
-                } else {
-                    for i in 0..n {
-                        u[i] = ak[i] + am[i];
-                        v[i] = ak[i] - am[i];
+                let col_e = even.col_as_slice_mut(ce);
+                let mut re = 0;
+                for &(rs, rl) in &runs {
+                    for i in rs..rs + rl.div_ceil(2) {
+                        col_e[re] = if k == km { ak[i] } else { ak[i] + am[i] };
+                        re += 1;
                     }
-                    fold_even(&u, &runs, even.col_as_slice_mut(ce));
-                    fold_odd(&v, &runs, odd.col_as_slice_mut(co));
-                    co += 1;
                 }
                 ce += 1;
+                if k == km {
+                    continue;
+                }
+                let col_o = odd.col_as_slice_mut(co);
+                let mut ro = 0;
+                for &(rs, rl) in &runs {
+                    for i in rs..rs + rl / 2 {
+                        col_o[ro] = ak[i] - am[i];
+                        ro += 1;
+                    }
+                }
+                co += 1;
             }
         }
         Self {
@@ -1148,7 +1158,15 @@ impl Bvp {
                 let (w, p) = match (&a_cf, a_fc) {
                     (Cf::Expanded(n), Fc::Expanded(z)) => {
                         let wc = expanded_row(&fixed, nb, &z, fixed.fixed.len());
-                        let p = schur_of_expanded(&fixed, nb, n, &z, &wc, &mut a_cc);
+                        let p = schur_of_expanded(
+                            &fixed,
+                            nb,
+                            n,
+                            &z,
+                            &wc,
+                            &mut a_cc,
+                            asm.schur_runs.is_some(),
+                        );
                         (Coupling::Expanded { z }, Some(p))
                     }
                     (_, a_fc) => {
@@ -1757,7 +1775,9 @@ impl Bvp {
 /// the nodes), with `Psi_s^T F^-1 A_fc = [K Z | K_still]`; the still nodes' rows are
 /// `[(A_still F^-1 Y) Z | A_still W_still]`. Every product is with the small factors. Returns
 /// `P = Psi_s^T F^-1 A_fc` (terms x changing), which gives the fixed sources' potential on the
-/// body in the solves. `wc` is the row of C of F^-1 A_fc.
+/// body in the solves. `wc` is the row of C of F^-1 A_fc. With `mirrored`, only the rows that a
+/// [`MirroredLu`] of the changing set reads (the first halves of the body panels and of the
+/// changing nodes) are formed.
 fn schur_of_expanded(
     fixed: &FixedPart,
     nb: usize,
@@ -1765,25 +1785,35 @@ fn schur_of_expanded(
     z: &Mat<Real>,
     wc: &[Real],
     s: &mut Mat<Real>,
+    mirrored: bool,
 ) -> Mat<Real> {
     let far = fixed.far_field();
     let moving = fixed.moving.len();
+    let (rows_b, rows_m) = if mirrored {
+        (nb.div_ceil(2), moving.div_ceil(2))
+    } else {
+        (nb, moving)
+    };
+    // The expanded nodes in those rows (a prefix: the list ascends).
+    let rows_e = far.expanded.iter().take_while(|&&r| r < rows_m).count();
     let kz = product(far.k.as_ref(), z.as_ref());
     let p = far.changing_columns(nb, moving, kz.as_ref(), far.k_still.as_ref());
-    let np = product(n.as_ref(), p.as_ref());
+    let np_b = product(n.get(0..rows_b, ..), p.as_ref());
+    let np_e = product(n.get(nb..nb + rows_e, ..), p.as_ref());
     let axz = product(far.ax.as_ref(), z.as_ref());
     let still_rows = far.changing_columns(nb, moving, axz.as_ref(), far.aw.as_ref());
     for j in 0..s.ncols() {
         let col = s.col_as_slice_mut(j);
-        let npj = np.col_as_slice(j);
-        for i in 0..nb {
-            col[i] -= npj[i];
+        for (c, v) in col[..rows_b].iter_mut().zip(np_b.col_as_slice(j)) {
+            *c -= v;
         }
-        for (e, &r) in far.expanded.iter().enumerate() {
-            col[nb + r] -= npj[nb + e] + wc[j];
+        for (&r, v) in far.expanded.iter().zip(np_e.col_as_slice(j)) {
+            col[nb + r] -= v + wc[j];
         }
         for (r, &i) in far.still.iter().enumerate() {
-            col[nb + i] -= still_rows[(r, j)];
+            if i < rows_m {
+                col[nb + i] -= still_rows[(r, j)];
+            }
         }
     }
     p

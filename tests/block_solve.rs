@@ -3,7 +3,7 @@
 //! their rows of the moving sources come from the multipole expansion, and each step factorises
 //! only the Schur complement on the body panels and the nearer nodes. Its solutions must be as
 //! backward-stable as a partial-pivoting LU of the whole matrix: normwise backward error below
-//! 1e-15 and within 4x the whole LU's (measured 4.1e-18..1.6e-17 against 2.7e-17..3.4e-17, F
+//! 1e-15 and within 4x the whole LU's (measured 5.8e-18..1.8e-17 against 2.7e-17..3.4e-17, F
 //! solved by its mirrored blocks, the circle's panels in heave assembled from their mirror
 //! images and its Schur complement factorised by its even and odd blocks; 9.5e-18..2.4e-17 with
 //! F's LU); the
