@@ -60,7 +60,7 @@ pub struct FreeSurfaceBlock {
     /// alike on both sides of y = 0 (its entries then equal their mirror images' bit for bit):
     /// the products of every evaluation read half the entries. Kept with `gz` by
     /// [`FreeSurfaceBlock::new`] and [`FreeSurfaceBlock::update`].
-    gz_mirror: Option<[Mat<Real>; 2]>,
+    gz_mirror: Option<MirroredBlocks>,
 }
 
 /// The rows and columns of the free-surface nodes that never move (the nodes that do not follow
@@ -93,86 +93,109 @@ pub struct FixedPart {
     far: Option<FarField>,
 }
 
-/// An LU factorisation of a matrix that commutes with a mirror of its unknowns, by its even and
-/// odd blocks. The mirror reverses consecutive runs of the unknowns (`runs`, (start, length)
-/// each): F of a fixed set laid out alike on both sides of y = 0 (node `i` the image of
-/// `m - 1 - i`, C its own image), the Schur complement of a mirror-symmetric geometry (panel `i`
-/// the image of `nb - 1 - i`, changing node `k` of `mv - 1 - k`). With `image` that map,
-/// `A[(image[i], image[k])] == A[(i, k)]`, and `x = s + a`, `s` even (`s[image[i]] = s[i]`) and
-/// `a` odd, `A x = r` splits into
-///
-/// ```text
-/// sum_k (A[(i, k)] + A[(i, image[k])]) s[k] = (r[i] + r[image[i]]) / 2,   i <= image[i],
-/// sum_k (A[(i, k)] - A[(i, image[k])]) a[k] = (r[i] - r[image[i]]) / 2,   i < image[i],
-/// ```
-///
-/// (the sums over the same representatives, the first halves of the runs; the middle of an odd
-/// run is its own image: it enters the even block once and the odd block not at all): two
-/// factorisations of half the order, a quarter of the work of the whole one, and half the
-/// entries of its factors for a solve. The blocks are formed from the representatives' rows
-/// alone: a matrix that commutes with the mirror to round-off (one formed by products) is split
-/// with a backward error of its asymmetry, and its other rows need not be formed.
-#[derive(Debug, Clone)]
-struct MirroredLu {
+/// A mirror of indices that reverses consecutive runs (`runs`, (start, length) each): the fixed
+/// nodes of a grid laid out alike on both sides of y = 0 (node `i` the image of `m - 1 - i`) and
+/// C (its own image); the body panels of a mirror-symmetric geometry (panel `i` the image of
+/// `nb - 1 - i`) and its changing nodes (`k` of `mv - 1 - k`). With `image` that map, a vector
+/// is `x = s + a`, `s` even (`s[image[i]] = s[i]`) and `a` odd, each given by its values on the
+/// representatives (the first halves of the runs; the middle of an odd run is its own image and
+/// belongs to the even part alone).
+#[derive(Debug, Clone, PartialEq)]
+struct Mirror {
     runs: Vec<(usize, usize)>,
-    even: Lu,
-    odd: Lu,
 }
 
-/// The even part of `u` on the representatives of `runs` ([`MirroredLu`]):
-/// `(u[i] + u[image[i]]) / 2`, `u[i]` itself at the middle of an odd run.
-fn fold_even(u: &[Real], runs: &[(usize, usize)], out: &mut [Real]) {
-    let mut o = 0;
-    for &(start, len) in runs {
-        let run = &u[start..start + len];
-        let h = len / 2;
-        for (x, (a, b)) in out[o..o + h]
-            .iter_mut()
-            .zip(run[..h].iter().zip(run.iter().rev()))
-        {
-            *x = 0.5 * (a + b);
-        }
-        o += h;
-        if len % 2 == 1 {
-            out[o] = run[h];
-            o += 1;
+impl Mirror {
+    /// Number of representatives of the even part.
+    fn even_len(&self) -> usize {
+        self.runs.iter().map(|r| r.1.div_ceil(2)).sum()
+    }
+
+    /// Number of representatives of the odd part.
+    fn odd_len(&self) -> usize {
+        self.runs.iter().map(|r| r.1 / 2).sum()
+    }
+
+    /// The even part of `u` on the representatives: `(u[i] + u[image[i]]) / 2`.
+    fn fold_even(&self, u: &[Real], out: &mut [Real]) {
+        let mut o = 0;
+        for &(start, len) in &self.runs {
+            let run = &u[start..start + len];
+            let h = len / 2;
+            for (x, (a, b)) in out[o..o + h]
+                .iter_mut()
+                .zip(run[..h].iter().zip(run.iter().rev()))
+            {
+                *x = 0.5 * (a + b);
+            }
+            o += h;
+            if len % 2 == 1 {
+                out[o] = run[h];
+                o += 1;
+            }
         }
     }
-}
 
-/// The odd part of `u` on the representatives of `runs`: `(u[i] - u[image[i]]) / 2`.
-fn fold_odd(u: &[Real], runs: &[(usize, usize)], out: &mut [Real]) {
-    let mut o = 0;
-    for &(start, len) in runs {
-        let run = &u[start..start + len];
-        let h = len / 2;
-        for (x, (a, b)) in out[o..o + h]
-            .iter_mut()
-            .zip(run[..h].iter().zip(run.iter().rev()))
-        {
-            *x = 0.5 * (a - b);
+    /// The odd part of `u` on the representatives: `(u[i] - u[image[i]]) / 2`.
+    fn fold_odd(&self, u: &[Real], out: &mut [Real]) {
+        let mut o = 0;
+        for &(start, len) in &self.runs {
+            let run = &u[start..start + len];
+            let h = len / 2;
+            for (x, (a, b)) in out[o..o + h]
+                .iter_mut()
+                .zip(run[..h].iter().zip(run.iter().rev()))
+            {
+                *x = 0.5 * (a - b);
+            }
+            o += h;
         }
-        o += h;
     }
-}
 
-impl MirroredLu {
-    /// From `a`, of which only the representatives' rows are read (the first halves of the
-    /// runs, with the middle of an odd run for the even block).
-    fn new(a: MatRef<'_, Real>, runs: Vec<(usize, usize)>) -> Self {
-        let n = a.nrows();
-        debug_assert_eq!(runs.iter().map(|r| r.1).sum::<usize>(), n);
-        let ne: usize = runs.iter().map(|r| r.1.div_ceil(2)).sum();
-        let no = n - ne;
-        let (mut even, mut odd) = (Mat::<Real>::zeros(ne, ne), Mat::<Real>::zeros(no, no));
+    /// `out (+)= s + a` from the parts' values `s`, `a` on the representatives.
+    fn join(&self, s: &[Real], a: &[Real], out: &mut [Real], accum: Accum) {
+        let (mut e, mut o) = (0, 0);
+        let put = |x: &mut Real, v: Real| match accum {
+            Accum::Replace => *x = v,
+            Accum::Add => *x += v,
+        };
+        for &(start, len) in &self.runs {
+            let run = &mut out[start..start + len];
+            let h = len / 2;
+            for r in 0..h {
+                put(&mut run[r], s[e + r] + a[o + r]);
+                put(&mut run[len - 1 - r], s[e + r] - a[o + r]);
+            }
+            if len % 2 == 1 {
+                put(&mut run[h], s[e + h]);
+            }
+            e += len.div_ceil(2);
+            o += h;
+        }
+    }
+
+    /// The even and odd blocks of a matrix `a` that maps vectors of the mirror `cols` to vectors
+    /// of this one and commutes with them (`a[(image[i], cols.image[k])] == a[(i, k)]`):
+    ///
+    /// ```text
+    /// (a x)[i] = sum_k (a[(i, k)] + a[(i, image[k])]) s[k] + (a[(i, k)] - a[(i, image[k])]) a[k]
+    /// ```
+    ///
+    /// on the representatives `i` and `k` (a self-image `k` once in the even block, not in the
+    /// odd one). Only the representatives' rows of `a` are read: a matrix that commutes to
+    /// round-off (one formed by products) is split with an error of its asymmetry, and its other
+    /// rows need not be formed.
+    fn blocks(&self, a: MatRef<'_, Real>, cols: &Mirror) -> [Mat<Real>; 2] {
+        let mut even = Mat::<Real>::zeros(self.even_len(), cols.even_len());
+        let mut odd = Mat::<Real>::zeros(self.odd_len(), cols.odd_len());
         let (mut ce, mut co) = (0, 0);
-        for &(start, len) in &runs {
+        for &(start, len) in &cols.runs {
             for k in start..start + len.div_ceil(2) {
                 let km = 2 * start + len - 1 - k;
                 let (ak, am) = (column_of(a, k), column_of(a, km));
                 let col_e = even.col_as_slice_mut(ce);
                 let mut re = 0;
-                for &(rs, rl) in &runs {
+                for &(rs, rl) in &self.runs {
                     for i in rs..rs + rl.div_ceil(2) {
                         col_e[re] = if k == km { ak[i] } else { ak[i] + am[i] };
                         re += 1;
@@ -184,7 +207,7 @@ impl MirroredLu {
                 }
                 let col_o = odd.col_as_slice_mut(co);
                 let mut ro = 0;
-                for &(rs, rl) in &runs {
+                for &(rs, rl) in &self.runs {
                     for i in rs..rs + rl / 2 {
                         col_o[ro] = ak[i] - am[i];
                         ro += 1;
@@ -193,43 +216,94 @@ impl MirroredLu {
                 co += 1;
             }
         }
+        [even, odd]
+    }
+
+    /// The even and odd parts of the columns of `x` (unit row stride).
+    fn split(&self, x: MatRef<'_, Real>) -> [Mat<Real>; 2] {
+        let k = x.ncols();
+        let (mut s, mut a) = (
+            Mat::<Real>::zeros(self.even_len(), k),
+            Mat::<Real>::zeros(self.odd_len(), k),
+        );
+        for c in 0..k {
+            let xc = column_of(x, c);
+            self.fold_even(xc, s.col_as_slice_mut(c));
+            self.fold_odd(xc, a.col_as_slice_mut(c));
+        }
+        [s, a]
+    }
+
+    /// `out (+)=` the vectors whose parts are the columns of `s` and `a`.
+    fn join_into(&self, s: &Mat<Real>, a: &Mat<Real>, mut out: MatMut<'_, Real>, accum: Accum) {
+        for c in 0..out.ncols() {
+            self.join(
+                s.col_as_slice(c),
+                a.col_as_slice(c),
+                column(out.as_mut(), c),
+                accum,
+            );
+        }
+    }
+}
+
+/// A matrix that commutes with mirrors of its rows and columns ([`Mirror::blocks`]), kept by its
+/// even and odd blocks: a product reads half the entries of the whole matrix.
+#[derive(Debug, Clone)]
+struct MirroredBlocks {
+    rows: Mirror,
+    cols: Mirror,
+    /// The even and odd blocks.
+    parts: [Mat<Real>; 2],
+}
+
+impl MirroredBlocks {
+    fn new(a: MatRef<'_, Real>, rows: Mirror, cols: Mirror) -> Self {
+        let parts = rows.blocks(a, &cols);
+        Self { rows, cols, parts }
+    }
+
+    /// `out (+)= A x`.
+    fn times_into(&self, x: MatRef<'_, Real>, out: MatMut<'_, Real>, accum: Accum) {
+        let [s, a] = self.cols.split(x);
+        let [even, odd] = &self.parts;
+        let (ps, pa) = (
+            product(even.as_ref(), s.as_ref()),
+            product(odd.as_ref(), a.as_ref()),
+        );
+        self.rows.join_into(&ps, &pa, out, accum);
+    }
+}
+
+/// An LU factorisation of a matrix that commutes with a mirror of its unknowns, by its even and
+/// odd blocks ([`Mirror::blocks`]; F of a fixed set laid out alike, the Schur complement of a
+/// mirror-symmetric geometry): `A x = r` splits into the even block's system for the even part
+/// of `x` with the even part of `r`, and the odd one's: two factorisations of half the order, a
+/// quarter of the work of the whole one, and half the entries of its factors for a solve.
+#[derive(Debug, Clone)]
+struct MirroredLu {
+    mirror: Mirror,
+    even: Lu,
+    odd: Lu,
+}
+
+impl MirroredLu {
+    /// From `a`, of which only the representatives' rows are read.
+    fn new(a: MatRef<'_, Real>, mirror: Mirror) -> Self {
+        let [even, odd] = mirror.blocks(a, &mirror);
         Self {
-            runs,
+            mirror,
             even: Lu::new(even),
             odd: Lu::new(odd),
         }
     }
 
     /// `A^-1 r` in place (`r` with unit row stride).
-    fn solve_in_place(&self, mut r: MatMut<'_, Real>) {
-        let k = r.ncols();
-        let (ne, no) = (self.even.factors.nrows(), self.odd.factors.nrows());
-        let (mut even, mut odd) = (Mat::<Real>::zeros(ne, k), Mat::<Real>::zeros(no, k));
-        for c in 0..k {
-            let rc = column(r.as_mut(), c);
-            fold_even(rc, &self.runs, even.col_as_slice_mut(c));
-            fold_odd(rc, &self.runs, odd.col_as_slice_mut(c));
-        }
-        self.even.solve_in_place(even.as_mut());
-        self.odd.solve_in_place(odd.as_mut());
-        for c in 0..k {
-            let rc = column(r.as_mut(), c);
-            let (s, a) = (even.col_as_slice(c), odd.col_as_slice(c));
-            let (mut e, mut o) = (0, 0);
-            for &(start, len) in &self.runs {
-                let run = &mut rc[start..start + len];
-                let h = len / 2;
-                for r in 0..h {
-                    run[r] = s[e + r] + a[o + r];
-                    run[len - 1 - r] = s[e + r] - a[o + r];
-                }
-                if len % 2 == 1 {
-                    run[h] = s[e + h];
-                }
-                e += len.div_ceil(2);
-                o += h;
-            }
-        }
+    fn solve_in_place(&self, r: MatMut<'_, Real>) {
+        let [mut s, mut a] = self.mirror.split(r.as_ref());
+        self.even.solve_in_place(s.as_mut());
+        self.odd.solve_in_place(a.as_mut());
+        self.mirror.join_into(&s, &a, r, Accum::Replace);
     }
 }
 
@@ -475,7 +549,14 @@ impl FixedPart {
             && m.is_multiple_of(2)
             && laid_out_alike(nodes, m, at)
             && laid_out_alike(sources, m, at))
-        .then(|| MirroredLu::new(f.as_ref(), vec![(0, m), (m, 1)]));
+        .then(|| {
+            MirroredLu::new(
+                f.as_ref(),
+                Mirror {
+                    runs: vec![(0, m), (m, 1)],
+                },
+            )
+        });
         let lu = Lu::new(f);
         let mut probe = Mat::<Real>::from_fn(m + 1, 1, |i, _| 1.0 + i as Real);
         lu.solve_in_place(probe.as_mut());
@@ -614,15 +695,21 @@ impl FreeSurfaceBlock {
         }
         let h = n / 2;
         let gz = &self.gz;
-        let blocks = self
-            .gz_mirror
-            .get_or_insert_with(|| [Mat::zeros(h, h), Mat::zeros(h, h)]);
-        for (b, sign) in [(0, 1.0), (1, -1.0)] {
-            let m = &mut blocks[b];
-            for &k in reps {
-                for c in 0..h {
-                    m[(k, c)] = gz[(k, c)] + sign * gz[(k, n - 1 - c)];
+        let Some(split) = &mut self.gz_mirror else {
+            let mirror = Mirror { runs: vec![(0, n)] };
+            self.gz_mirror = Some(MirroredBlocks::new(gz.as_ref(), mirror.clone(), mirror));
+            return;
+        };
+        // Rows a column at a time (the matrices are column-major), then the columns.
+        for (m, sign) in split.parts.iter_mut().zip([1.0, -1.0]) {
+            for c in 0..h {
+                let (own, image) = (gz.col_as_slice(c), gz.col_as_slice(n - 1 - c));
+                let col = m.col_as_slice_mut(c);
+                for &k in reps {
+                    col[k] = own[k] + sign * image[k];
                 }
+            }
+            for &k in reps {
                 let (own, image) = (gz.col_as_slice(k), gz.col_as_slice(n - 1 - k));
                 let col = m.col_as_slice_mut(k);
                 for i in 0..h {
@@ -650,30 +737,10 @@ impl FreeSurfaceBlock {
     }
 
     /// `out += gz q` (`q` free-surface source strengths, `out` nodes).
-    fn add_gz_times(&self, q: MatRef<'_, Real>, mut out: MatMut<'_, Real>) {
-        let Some([even, odd]) = &self.gz_mirror else {
-            product_into(out, Accum::Add, self.gz.as_ref(), q, 1.0);
-            return;
-        };
-        let (n, k) = (q.nrows(), q.ncols());
-        let h = n / 2;
-        let runs = [(0, n)];
-        let (mut qe, mut qo) = (Mat::<Real>::zeros(h, k), Mat::<Real>::zeros(h, k));
-        for c in 0..k {
-            let qc = column_of(q, c);
-            fold_even(qc, &runs, qe.col_as_slice_mut(c));
-            fold_odd(qc, &runs, qo.col_as_slice_mut(c));
-        }
-        let (mut pe, mut po) = (Mat::<Real>::zeros(h, k), Mat::<Real>::zeros(h, k));
-        product_into(pe.as_mut(), Accum::Replace, even.as_ref(), qe.as_ref(), 1.0);
-        product_into(po.as_mut(), Accum::Replace, odd.as_ref(), qo.as_ref(), 1.0);
-        for c in 0..k {
-            let oc = column(out.as_mut(), c);
-            let (e, o) = (pe.col_as_slice(c), po.col_as_slice(c));
-            for i in 0..h {
-                oc[i] += e[i] + o[i];
-                oc[n - 1 - i] += e[i] - o[i];
-            }
+    fn add_gz_times(&self, q: MatRef<'_, Real>, out: MatMut<'_, Real>) {
+        match &self.gz_mirror {
+            Some(split) => split.times_into(q, out, Accum::Add),
+            None => product_into(out, Accum::Add, self.gz.as_ref(), q, 1.0),
         }
     }
 
@@ -773,9 +840,27 @@ enum BodyPhi {
     /// outer functions ([`FarField`]).
     Split {
         fixed: Arc<FixedPart>,
-        direct: Mat<Real>,
+        direct: Operator,
         inner: Mat<Real>,
     },
+}
+
+/// A matrix kept whole, or by its even and odd blocks when it commutes with mirrors of its rows
+/// and columns.
+#[derive(Debug, Clone)]
+enum Operator {
+    Whole(Mat<Real>),
+    Mirrored(MirroredBlocks),
+}
+
+impl Operator {
+    /// `out (+)= A x`.
+    fn times_into(&self, x: MatRef<'_, Real>, out: MatMut<'_, Real>, accum: Accum) {
+        match self {
+            Operator::Whole(a) => product_into(out, accum, a.as_ref(), x, 1.0),
+            Operator::Mirrored(m) => m.times_into(x, out, accum),
+        }
+    }
 }
 
 /// The rows of the changing set in the fixed columns.
@@ -834,7 +919,12 @@ enum SchurLu {
 impl SchurLu {
     fn new(s: Mat<Real>, runs: Option<&[(usize, usize)]>) -> Self {
         match runs {
-            Some(runs) => SchurLu::Mirrored(Box::new(MirroredLu::new(s.as_ref(), runs.to_vec()))),
+            Some(runs) => SchurLu::Mirrored(Box::new(MirroredLu::new(
+                s.as_ref(),
+                Mirror {
+                    runs: runs.to_vec(),
+                },
+            ))),
             None => SchurLu::Whole(Lu::new(s)),
         }
     }
@@ -1515,7 +1605,18 @@ impl Bvp {
                 Cf::Expanded(nr),
                 BodyPhi::Split {
                     fixed: f.clone(),
-                    direct: body_phi,
+                    // With the changing system mirrored, its columns of the mirror images are
+                    // their images' (mirrored): half the entries for the products of the solves.
+                    direct: match &schur_runs {
+                        Some(runs) => Operator::Mirrored(MirroredBlocks::new(
+                            body_phi.as_ref(),
+                            Mirror {
+                                runs: vec![(0, nb)],
+                            },
+                            Mirror { runs: runs.clone() },
+                        )),
+                        None => Operator::Whole(body_phi),
+                    },
                     inner: nphi,
                 },
             ),
@@ -1696,13 +1797,7 @@ impl Bvp {
                         x[(nb + mv[i - nb], c)]
                     }
                 });
-                product_into(
-                    phi.as_mut(),
-                    Accum::Replace,
-                    direct.as_ref(),
-                    sc.as_ref(),
-                    1.0,
-                );
+                direct.times_into(sc.as_ref(), phi.as_mut(), Accum::Replace);
                 let v = far_v
                     .as_ref()
                     .expect("the far field's solve gives the fixed sources' coefficients");
@@ -1897,7 +1992,7 @@ mod tests {
         let a = Mat::<Real>::from_fn(n, n, |i, k| a0[(i, k)] + a0[(image[i], image[k])]);
         let r = Mat::<Real>::from_fn(n, 3, |i, c| (1.0 + i as Real * (c + 1) as Real).cos());
         let (mut x, mut y) = (r.clone(), r.clone());
-        MirroredLu::new(a.as_ref(), runs).solve_in_place(x.as_mut());
+        MirroredLu::new(a.as_ref(), Mirror { runs }).solve_in_place(x.as_mut());
         Lu::new(a.clone()).solve_in_place(y.as_mut());
         let ax = &a * &x;
         for c in 0..3 {
