@@ -38,6 +38,8 @@ use crate::config::{Config, Dof, Formulation, MotionMode};
 use crate::error::Result;
 use crate::report::json_number;
 use crate::sim::Simulation;
+use faer::dyn_stack::{MemBuffer, MemStack};
+use faer::linalg::lu::partial_pivoting::factor;
 use std::path::PathBuf;
 use std::time::{Duration, Instant};
 
@@ -57,7 +59,8 @@ pub struct StepCost {
     pub acceleration: Duration,
     /// Whole step, wall time.
     pub step: Duration,
-    /// One faer LU of the step's matrix (`partial_piv_lu`, the faster of faer's sequential and
+    /// One faer LU of the step's matrix (partial pivoting, in place on a copy of it with the
+    /// workspace allocated once, the copy included; the faster of faer's sequential and
     /// multi-threaded runs).
     pub lu: Duration,
     /// Simulated seconds per wall second.
@@ -131,16 +134,36 @@ pub fn step_cost(body_panels: usize, steps: u32) -> Result<StepCost> {
     // About 0.1 s per batch (an LU of 348 unknowns takes about 1 ms): the thread's CPU time is
     // updated at scheduler ticks, so a batch must span many of them.
     let reps = (100_000_000_000 / (matrix.nrows().pow(3) as u64 * 30 + 1)).clamp(3, 200) as u32;
+    // The LU in place on a copy of the matrix, with its permutations and faer's workspace
+    // allocated once: an allocation of the factors every time (`partial_piv_lu`) would add the
+    // allocator's page faults, which depend on the state of the heap rather than on the LU.
     let global = faer::get_global_parallelism();
+    let n = matrix.nrows();
     let mut lu = Duration::MAX;
     let mut cpu_lu: Option<Duration> = None;
+    let mut work = matrix.clone();
+    let (mut perm, mut perm_inv) = (vec![0usize; n], vec![0usize; n]);
     for par in [faer::Par::Seq, global] {
-        faer::set_global_parallelism(par);
+        let mut mem = MemBuffer::new(factor::lu_in_place_scratch::<usize, f64>(
+            n,
+            n,
+            par,
+            Default::default(),
+        ));
         for _ in 0..BATCHES {
             let c0 = thread_cpu_time();
             let tl = Instant::now();
             for _ in 0..reps {
-                std::hint::black_box(matrix.partial_piv_lu());
+                work.copy_from(&matrix);
+                factor::lu_in_place(
+                    work.as_mut(),
+                    &mut perm,
+                    &mut perm_inv,
+                    par,
+                    MemStack::new(&mut mem),
+                    Default::default(),
+                );
+                std::hint::black_box(&work);
             }
             lu = lu.min(tl.elapsed() / reps);
             // Threads other than this one are not counted: only the sequential run is comparable.
@@ -150,7 +173,6 @@ pub fn step_cost(body_panels: usize, steps: u32) -> Result<StepCost> {
             }
         }
     }
-    faer::set_global_parallelism(global);
     Ok(StepCost {
         body_panels,
         wetted: geo.wetted.len(),
