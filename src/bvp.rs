@@ -118,26 +118,17 @@ impl Mirror {
 
     /// The even part of `u` on the representatives: `(u[i] + u[image[i]]) / 2`.
     fn fold_even(&self, u: &[Real], out: &mut [Real]) {
-        let mut o = 0;
-        for &(start, len) in &self.runs {
-            let run = &u[start..start + len];
-            let h = len / 2;
-            for (x, (a, b)) in out[o..o + h]
-                .iter_mut()
-                .zip(run[..h].iter().zip(run.iter().rev()))
-            {
-                *x = 0.5 * (a + b);
-            }
-            o += h;
-            if len % 2 == 1 {
-                out[o] = run[h];
-                o += 1;
-            }
-        }
+        self.fold(u, 1.0, out);
     }
 
     /// The odd part of `u` on the representatives: `(u[i] - u[image[i]]) / 2`.
     fn fold_odd(&self, u: &[Real], out: &mut [Real]) {
+        self.fold(u, -1.0, out);
+    }
+
+    /// `(u[i] + sign u[image[i]]) / 2` on the representatives of the even part (`sign` 1: with
+    /// the middles of odd runs) or of the odd part (-1).
+    fn fold(&self, u: &[Real], sign: Real, out: &mut [Real]) {
         let mut o = 0;
         for &(start, len) in &self.runs {
             let run = &u[start..start + len];
@@ -146,9 +137,13 @@ impl Mirror {
                 .iter_mut()
                 .zip(run[..h].iter().zip(run.iter().rev()))
             {
-                *x = 0.5 * (a - b);
+                *x = 0.5 * (a + sign * b);
             }
             o += h;
+            if sign > 0.0 && len % 2 == 1 {
+                out[o] = run[h];
+                o += 1;
+            }
         }
     }
 
