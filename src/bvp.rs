@@ -93,27 +93,53 @@ pub struct FixedPart {
     far: Option<FarField>,
 }
 
-/// A mirror of indices that reverses consecutive runs (`runs`, (start, length) each): the fixed
-/// nodes of a grid laid out alike on both sides of y = 0 (node `i` the image of `m - 1 - i`) and
-/// C (its own image); the body panels of a mirror-symmetric geometry (panel `i` the image of
-/// `nb - 1 - i`) and its changing nodes (`k` of `mv - 1 - k`). With `image` that map, a vector
-/// is `x = s + a`, `s` even (`s[image[i]] = s[i]`) and `a` odd, each given by its values on the
-/// representatives (the first halves of the runs; the middle of an odd run is its own image and
-/// belongs to the even part alone).
-#[derive(Debug, Clone, PartialEq)]
+/// A mirror of indices that reverses consecutive runs (`runs`, (start, length) each) and maps
+/// the indices `fixed` to themselves, each with a sign: the fixed nodes of a grid laid out alike
+/// on both sides of y = 0 (node `i` the image of `m - 1 - i`) and C (its own image); the body
+/// panels of a mirror-symmetric geometry (panel `i` the image of `nb - 1 - i`) and its changing
+/// nodes (`k` of `mv - 1 - k`); the functions of the multipole expansion, each its own image
+/// with its parity ([`Expansion::mirror_sign`]). With `image` that map, a vector is `x = s + a`,
+/// `s` even (`s[image[i]] = s[i]`, zero on the fixed indices of sign -1) and `a` odd
+/// (`a[image[i]] = -a[i]`, zero on those of sign 1), each given by its values on the
+/// representatives: the first halves of the runs (the middle of an odd run is its own image and
+/// belongs to the even part alone), then the fixed indices of its sign.
+#[derive(Debug, Clone, PartialEq, Default)]
 struct Mirror {
     runs: Vec<(usize, usize)>,
+    /// Indices that are their own image, and whether with the sign -1.
+    fixed: Vec<(usize, bool)>,
 }
 
 impl Mirror {
+    /// The reversal of `runs`.
+    fn of_runs(runs: Vec<(usize, usize)>) -> Self {
+        Self {
+            runs,
+            fixed: Vec::new(),
+        }
+    }
+
+    /// The expansion's functions as their own images with their parities, after `before`
+    /// indices of the sign 1 (the flux row of Z, the column of C in F^-1 Y).
+    fn of_terms(before: usize) -> Self {
+        Self {
+            runs: Vec::new(),
+            fixed: (0..before)
+                .map(|i| (i, false))
+                .chain((0..Expansion::TERMS).map(|a| (before + a, Expansion::mirror_sign(a) < 0.0)))
+                .collect(),
+        }
+    }
+
     /// Number of representatives of the even part.
     fn even_len(&self) -> usize {
-        self.runs.iter().map(|r| r.1.div_ceil(2)).sum()
+        self.runs.iter().map(|r| r.1.div_ceil(2)).sum::<usize>()
+            + self.fixed.iter().filter(|f| !f.1).count()
     }
 
     /// Number of representatives of the odd part.
     fn odd_len(&self) -> usize {
-        self.runs.iter().map(|r| r.1 / 2).sum()
+        self.runs.iter().map(|r| r.1 / 2).sum::<usize>() + self.fixed.iter().filter(|f| f.1).count()
     }
 
     /// The even part of `u` on the representatives: `(u[i] + u[image[i]]) / 2`.
@@ -126,9 +152,10 @@ impl Mirror {
         self.fold(u, -1.0, out);
     }
 
-    /// `(u[i] + sign u[image[i]]) / 2` on the representatives of the even part (`sign` 1: with
-    /// the middles of odd runs) or of the odd part (-1).
+    /// `(u[i] + sign u[image[i]]) / 2` on the representatives of the even part (`sign` 1) or of
+    /// the odd part (-1).
     fn fold(&self, u: &[Real], sign: Real, out: &mut [Real]) {
+        let odd = sign < 0.0;
         let mut o = 0;
         for &(start, len) in &self.runs {
             let run = &u[start..start + len];
@@ -140,8 +167,31 @@ impl Mirror {
                 *x = 0.5 * (a + sign * b);
             }
             o += h;
-            if sign > 0.0 && len % 2 == 1 {
+            if !odd && len % 2 == 1 {
                 out[o] = run[h];
+                o += 1;
+            }
+        }
+        for &(i, f) in &self.fixed {
+            if f == odd {
+                out[o] = u[i];
+                o += 1;
+            }
+        }
+    }
+
+    /// The representatives' entries of `u` (a column whose other entries are not read): the
+    /// even part's, or the odd part's.
+    fn gather(&self, u: &[Real], odd: bool, out: &mut [Real]) {
+        let mut o = 0;
+        for &(start, len) in &self.runs {
+            let h = if odd { len / 2 } else { len.div_ceil(2) };
+            out[o..o + h].copy_from_slice(&u[start..start + h]);
+            o += h;
+        }
+        for &(i, f) in &self.fixed {
+            if f == odd {
+                out[o] = u[i];
                 o += 1;
             }
         }
@@ -167,48 +217,63 @@ impl Mirror {
             e += len.div_ceil(2);
             o += h;
         }
+        for &(i, f) in &self.fixed {
+            if f {
+                put(&mut out[i], a[o]);
+                o += 1;
+            } else {
+                put(&mut out[i], s[e]);
+                e += 1;
+            }
+        }
     }
 
     /// The even and odd blocks of a matrix `a` that maps vectors of the mirror `cols` to vectors
-    /// of this one and commutes with them (`a[(image[i], cols.image[k])] == a[(i, k)]`):
+    /// of this one and commutes with them (`a[(image[i], cols.image[k])] == a[(i, k)]` times the
+    /// signs of the fixed indices):
     ///
     /// ```text
     /// (a x)[i] = sum_k (a[(i, k)] + a[(i, image[k])]) s[k] + (a[(i, k)] - a[(i, image[k])]) a[k]
     /// ```
     ///
-    /// on the representatives `i` and `k` (a self-image `k` once in the even block, not in the
-    /// odd one). Only the representatives' rows of `a` are read: a matrix that commutes to
+    /// on the representatives `i` and `k` (a column of a fixed index enters the block of its
+    /// sign once). Only the representatives' rows of `a` are read: a matrix that commutes to
     /// round-off (one formed by products) is split with an error of its asymmetry, and its other
     /// rows need not be formed.
     fn blocks(&self, a: MatRef<'_, Real>, cols: &Mirror) -> [Mat<Real>; 2] {
         let mut even = Mat::<Real>::zeros(self.even_len(), cols.even_len());
         let mut odd = Mat::<Real>::zeros(self.odd_len(), cols.odd_len());
+        let n = a.nrows();
+        let mut u = vec![0.0; n];
         let (mut ce, mut co) = (0, 0);
         for &(start, len) in &cols.runs {
             for k in start..start + len.div_ceil(2) {
                 let km = 2 * start + len - 1 - k;
                 let (ak, am) = (column_of(a, k), column_of(a, km));
-                let col_e = even.col_as_slice_mut(ce);
-                let mut re = 0;
-                for &(rs, rl) in &self.runs {
-                    for i in rs..rs + rl.div_ceil(2) {
-                        col_e[re] = if k == km { ak[i] } else { ak[i] + am[i] };
-                        re += 1;
-                    }
-                }
-                ce += 1;
                 if k == km {
+                    self.gather(ak, false, even.col_as_slice_mut(ce));
+                    ce += 1;
                     continue;
                 }
-                let col_o = odd.col_as_slice_mut(co);
-                let mut ro = 0;
-                for &(rs, rl) in &self.runs {
-                    for i in rs..rs + rl / 2 {
-                        col_o[ro] = ak[i] - am[i];
-                        ro += 1;
-                    }
+                for i in 0..n {
+                    u[i] = ak[i] + am[i];
                 }
+                self.gather(&u, false, even.col_as_slice_mut(ce));
+                for i in 0..n {
+                    u[i] = ak[i] - am[i];
+                }
+                self.gather(&u, true, odd.col_as_slice_mut(co));
+                ce += 1;
                 co += 1;
+            }
+        }
+        for &(k, f) in &cols.fixed {
+            if f {
+                self.gather(column_of(a, k), true, odd.col_as_slice_mut(co));
+                co += 1;
+            } else {
+                self.gather(column_of(a, k), false, even.col_as_slice_mut(ce));
+                ce += 1;
             }
         }
         [even, odd]
@@ -258,14 +323,22 @@ impl MirroredBlocks {
         Self { rows, cols, parts }
     }
 
-    /// `out (+)= A x`.
-    fn times_into(&self, x: MatRef<'_, Real>, out: MatMut<'_, Real>, accum: Accum) {
+    /// `out (+)= alpha A x`.
+    fn times_into(&self, x: MatRef<'_, Real>, out: MatMut<'_, Real>, accum: Accum, alpha: Real) {
         let [s, a] = self.cols.split(x);
         let [even, odd] = &self.parts;
-        let (ps, pa) = (
-            product(even.as_ref(), s.as_ref()),
-            product(odd.as_ref(), a.as_ref()),
+        let (mut ps, mut pa) = (
+            Mat::<Real>::zeros(even.nrows(), x.ncols()),
+            Mat::<Real>::zeros(odd.nrows(), x.ncols()),
         );
+        product_into(
+            ps.as_mut(),
+            Accum::Replace,
+            even.as_ref(),
+            s.as_ref(),
+            alpha,
+        );
+        product_into(pa.as_mut(), Accum::Replace, odd.as_ref(), a.as_ref(), alpha);
         self.rows.join_into(&ps, &pa, out, accum);
     }
 }
@@ -352,8 +425,6 @@ struct FarField {
     x: Mat<Real>,
     /// psi_a at the fixed nodes (fixed x terms).
     psi: Mat<Real>,
-    /// d psi_a / dz at the fixed nodes (fixed x terms).
-    psi_z: Mat<Real>,
     /// psi_a at the fixed sources (fixed x terms): the rows of `A_cf` of the body panels and
     /// of the nodes that follow the waterline (all within the core) are `N Psi_s^T`, N the inner
     /// functions (their normal derivatives on the body) at those points.
@@ -367,6 +438,13 @@ struct FarField {
     a_still: Mat<Real>,
     ax: Mat<Real>,
     aw: Mat<Real>,
+    /// `x`, `psi_src^T` and d psi_a / dz at the fixed nodes (fixed x terms) for the products of
+    /// every solve: by their even and odd blocks when the fixed set is laid out alike and the
+    /// expansion is centred on the mirror line (the functions' parities, [`Mirror::of_terms`]),
+    /// whatever the body's pose.
+    x_op: Operator,
+    psi_src_t: Operator,
+    psi_z_op: Operator,
 }
 
 impl FarField {
@@ -402,13 +480,28 @@ impl FarField {
         nodes: &[Vec2],
         sources: &[Vec2],
         lu: &Lu,
+        mirror: Option<&MirroredLu>,
     ) -> Self {
         let m = fixed.len();
         let t = Expansion::TERMS;
+        // With the fixed set laid out alike and the centre on the mirror line, the outer
+        // functions at the second half of the nodes and sources are their images' times the
+        // parities, exactly: every matrix built from them then commutes with the mirror exactly,
+        // and its even and odd blocks are the matrix itself.
+        let mirror = mirror.filter(|_| exp.centre.x == 0.0);
+        let image = |r: usize| (mirror.is_some() && r >= m - r).then_some(m - 1 - r);
         let mut psi = Mat::<Real>::zeros(m, t);
         let mut psi_z = Mat::<Real>::zeros(m, t);
         let (mut a, mut b) = (vec![0.0; t], vec![0.0; t]);
         for (r, &i) in fixed.iter().enumerate() {
+            if let Some(ri) = image(r) {
+                for c in 0..t {
+                    let sign = Expansion::mirror_sign(c);
+                    psi[(r, c)] = sign * psi[(ri, c)];
+                    psi_z[(r, c)] = sign * psi_z[(ri, c)];
+                }
+                continue;
+            }
             exp.outer(nodes[i], &mut a, &mut b);
             for c in 0..t {
                 psi[(r, c)] = a[c];
@@ -422,7 +515,10 @@ impl FarField {
                 x[(r, 1 + c)] = psi[(r, c)];
             }
         }
-        lu.solve_in_place(x.as_mut());
+        match mirror {
+            Some(mf) => mf.solve_in_place(x.as_mut()),
+            None => lu.solve_in_place(x.as_mut()),
+        }
         // Column positions within the moving part of the changing set (offset by the body
         // panels when used).
         let (mut expanded, mut still) = (Vec::new(), Vec::new());
@@ -447,6 +543,12 @@ impl FarField {
         lu.solve_in_place(still_w.as_mut());
         let mut psi_src = Mat::<Real>::zeros(m, t);
         for (r, &i) in fixed.iter().enumerate() {
+            if let Some(ri) = image(r) {
+                for c in 0..t {
+                    psi_src[(r, c)] = Expansion::mirror_sign(c) * psi_src[(ri, c)];
+                }
+                continue;
+            }
             exp.outer(sources[i], &mut a, &mut b);
             for c in 0..t {
                 psi_src[(r, c)] = a[c];
@@ -463,7 +565,24 @@ impl FarField {
         });
         let ax = product(a_still.as_ref(), x.as_ref());
         let aw = product(a_still.as_ref(), still_w.as_ref());
+        let mirrored = mirror.is_some();
+        let nodes_mirror = || Mirror::of_runs(vec![(0, m)]);
+        let x_op = Operator::new(
+            x.clone(),
+            mirrored.then(|| (Mirror::of_runs(vec![(0, m), (m, 1)]), Mirror::of_terms(1))),
+        );
+        let psi_src_t = Operator::new(
+            psi_src.transpose().to_owned(),
+            mirrored.then(|| (Mirror::of_terms(0), nodes_mirror())),
+        );
+        let psi_z_op = Operator::new(
+            psi_z,
+            mirrored.then(|| (nodes_mirror(), Mirror::of_terms(0))),
+        );
         Self {
+            x_op,
+            psi_src_t,
+            psi_z_op,
             exp,
             expanded,
             zcol,
@@ -477,7 +596,6 @@ impl FarField {
             aw,
             x,
             psi,
-            psi_z,
         }
     }
 }
@@ -544,22 +662,26 @@ impl FixedPart {
             && m.is_multiple_of(2)
             && laid_out_alike(nodes, m, at)
             && laid_out_alike(sources, m, at))
-        .then(|| {
-            MirroredLu::new(
-                f.as_ref(),
-                Mirror {
-                    runs: vec![(0, m), (m, 1)],
-                },
-            )
-        });
+        .then(|| MirroredLu::new(f.as_ref(), Mirror::of_runs(vec![(0, m), (m, 1)])));
         let lu = Lu::new(f);
         let mut probe = Mat::<Real>::from_fn(m + 1, 1, |i, _| 1.0 + i as Real);
         lu.solve_in_place(probe.as_mut());
         if probe.col_as_slice(0).iter().any(|v| !v.is_finite()) {
             return None;
         }
-        let far =
-            core.map(|e| FarField::new(e.clone(), g, &key, &moving, &fixed, nodes, sources, &lu));
+        let far = core.map(|e| {
+            FarField::new(
+                e.clone(),
+                g,
+                &key,
+                &moving,
+                &fixed,
+                nodes,
+                sources,
+                &lu,
+                mirror.as_ref(),
+            )
+        });
         Some(Self {
             key,
             moving,
@@ -691,7 +813,7 @@ impl FreeSurfaceBlock {
         let h = n / 2;
         let gz = &self.gz;
         let Some(split) = &mut self.gz_mirror else {
-            let mirror = Mirror { runs: vec![(0, n)] };
+            let mirror = Mirror::of_runs(vec![(0, n)]);
             self.gz_mirror = Some(MirroredBlocks::new(gz.as_ref(), mirror.clone(), mirror));
             return;
         };
@@ -734,7 +856,7 @@ impl FreeSurfaceBlock {
     /// `out += gz q` (`q` free-surface source strengths, `out` nodes).
     fn add_gz_times(&self, q: MatRef<'_, Real>, out: MatMut<'_, Real>) {
         match &self.gz_mirror {
-            Some(split) => split.times_into(q, out, Accum::Add),
+            Some(split) => split.times_into(q, out, Accum::Add, 1.0),
             None => product_into(out, Accum::Add, self.gz.as_ref(), q, 1.0),
         }
     }
@@ -836,7 +958,7 @@ enum BodyPhi {
     Split {
         fixed: Arc<FixedPart>,
         direct: Operator,
-        inner: Mat<Real>,
+        inner: Operator,
     },
 }
 
@@ -845,16 +967,37 @@ enum BodyPhi {
 #[derive(Debug, Clone)]
 enum Operator {
     Whole(Mat<Real>),
-    Mirrored(MirroredBlocks),
+    Mirrored(Box<MirroredBlocks>),
 }
 
 impl Operator {
-    /// `out (+)= A x`.
-    fn times_into(&self, x: MatRef<'_, Real>, out: MatMut<'_, Real>, accum: Accum) {
-        match self {
-            Operator::Whole(a) => product_into(out, accum, a.as_ref(), x, 1.0),
-            Operator::Mirrored(m) => m.times_into(x, out, accum),
+    /// `a` whole, or by its blocks under the mirrors `mirrors` (of its rows, of its columns).
+    fn new(a: Mat<Real>, mirrors: Option<(Mirror, Mirror)>) -> Self {
+        match mirrors {
+            Some((rows, cols)) => {
+                Operator::Mirrored(Box::new(MirroredBlocks::new(a.as_ref(), rows, cols)))
+            }
+            None => Operator::Whole(a),
         }
+    }
+
+    /// `out (+)= alpha A x`.
+    fn times_into(&self, x: MatRef<'_, Real>, out: MatMut<'_, Real>, accum: Accum, alpha: Real) {
+        match self {
+            Operator::Whole(a) => product_into(out, accum, a.as_ref(), x, alpha),
+            Operator::Mirrored(m) => m.times_into(x, out, accum, alpha),
+        }
+    }
+
+    /// `A x`.
+    fn times(&self, x: MatRef<'_, Real>) -> Mat<Real> {
+        let rows = match self {
+            Operator::Whole(a) => a.nrows(),
+            Operator::Mirrored(m) => m.rows.even_len() + m.rows.odd_len(),
+        };
+        let mut out = Mat::<Real>::zeros(rows, x.ncols());
+        self.times_into(x, out.as_mut(), Accum::Replace, 1.0);
+        out
     }
 }
 
@@ -866,8 +1009,9 @@ enum Cf {
     /// The inner functions at the body panels (normal derivatives) and at the nodes that follow
     /// the waterline (values), `(nb + expanded) x terms`: those rows of A_cf are this times
     /// `Psi_s^T` (and one in the column of C for the nodes); the still nodes' rows are fixed
-    /// ([`FarField`]).
-    Expanded(Mat<Real>),
+    /// ([`FarField`]). With it, the same for the products of the solves (by its blocks for a
+    /// mirrored changing system).
+    Expanded(Mat<Real>, Operator),
 }
 
 /// dphi/dz at the free-surface nodes from the body strengths.
@@ -880,12 +1024,13 @@ enum DzBody {
     Split {
         fixed: Arc<FixedPart>,
         direct: Mat<Real>,
-        moments: Mat<Real>,
+        moments: Operator,
     },
 }
 
 /// How the influence matrix is factorised.
 #[derive(Debug, Clone)]
+#[allow(clippy::large_enum_variant)] // one per geometry: its size does not matter
 enum Factors {
     /// The whole matrix (unbounded fluid, or no free-surface node stays put).
     Whole(Lu),
@@ -895,7 +1040,7 @@ enum Factors {
         /// A_cf.
         a_cf: Cf,
         /// With the far field, `Psi_s^T F^-1 A_fc`.
-        p: Option<Mat<Real>>,
+        p: Option<Operator>,
         /// F^-1 A_fc.
         w: Coupling,
         /// A_cc - A_cf F^-1 A_fc.
@@ -916,9 +1061,7 @@ impl SchurLu {
         match runs {
             Some(runs) => SchurLu::Mirrored(Box::new(MirroredLu::new(
                 s.as_ref(),
-                Mirror {
-                    runs: runs.to_vec(),
-                },
+                Mirror::of_runs(runs.to_vec()),
             ))),
             None => SchurLu::Whole(Lu::new(s)),
         }
@@ -941,6 +1084,8 @@ enum Coupling {
     Expanded {
         /// Z of `A_fc = Y Z`.
         z: Mat<Real>,
+        /// Z for the products of the solves (by its blocks for a mirrored changing system).
+        z_op: Operator,
     },
 }
 
@@ -955,7 +1100,7 @@ impl Coupling {
     ) {
         match self {
             Coupling::Dense(w) => product_into(y, Accum::Add, w.as_ref(), x, -1.0),
-            Coupling::Expanded { z } => {
+            Coupling::Expanded { z, z_op } => {
                 let far = fixed.far_field();
                 let k = x.ncols();
                 let xz = Mat::<Real>::from_fn(z.ncols(), k, |j, c| {
@@ -966,8 +1111,9 @@ impl Coupling {
                     }
                 });
                 let xs = Mat::<Real>::from_fn(far.still.len(), k, |r, c| x[(nb + far.still[r], c)]);
-                let zx = product(z.as_ref(), xz.as_ref());
-                product_into(y.as_mut(), Accum::Add, far.x.as_ref(), zx.as_ref(), -1.0);
+                let zx = z_op.times(xz.as_ref());
+                far.x_op
+                    .times_into(zx.as_ref(), y.as_mut(), Accum::Add, -1.0);
                 product_into(y, Accum::Add, far.still_w.as_ref(), xs.as_ref(), -1.0);
             }
         }
@@ -1071,12 +1217,12 @@ impl Cf {
                 product_into(rc, Accum::Add, a.as_ref(), y, -1.0);
                 None
             }
-            Cf::Expanded(n) => {
+            Cf::Expanded(_, n_op) => {
                 let far = fixed.far_field();
                 let m = fixed.fixed.len();
                 let k = y.ncols();
-                let v = product(far.psi_src.transpose(), y.get(0..m, ..));
-                let nv = product(n.as_ref(), v.as_ref());
+                let v = far.psi_src_t.times(y.get(0..m, ..));
+                let nv = n_op.times(v.as_ref());
                 let sv = product(far.a_still.as_ref(), y);
                 for c in 0..k {
                     for i in 0..nb {
@@ -1097,7 +1243,7 @@ impl Cf {
     fn dense(&self, fixed: &FixedPart, nb: usize) -> Mat<Real> {
         match self {
             Cf::Dense(a) => a.clone(),
-            Cf::Expanded(n) => {
+            Cf::Expanded(n, _) => {
                 let far = fixed.far_field();
                 let m = fixed.fixed.len();
                 let nps = product(n.as_ref(), far.psi_src.transpose());
@@ -1241,7 +1387,7 @@ impl Bvp {
             } => {
                 let nb = asm.nb;
                 let (w, p) = match (&a_cf, a_fc) {
-                    (Cf::Expanded(n), Fc::Expanded(z)) => {
+                    (Cf::Expanded(n, _), Fc::Expanded(z)) => {
                         let wc = expanded_row(&fixed, nb, &z, fixed.fixed.len());
                         let p = schur_of_expanded(
                             &fixed,
@@ -1252,7 +1398,24 @@ impl Bvp {
                             &mut a_cc,
                             asm.schur_runs.is_some(),
                         );
-                        (Coupling::Expanded { z }, Some(p))
+                        // With the changing system mirrored, Z and P commute with the mirrors of
+                        // the expansion's functions and of the changing set.
+                        let runs = asm.schur_runs.as_ref();
+                        let ne = z.ncols() - nb;
+                        let z_op = Operator::new(
+                            z.clone(),
+                            runs.map(|_| {
+                                (
+                                    Mirror::of_terms(1),
+                                    Mirror::of_runs(vec![(0, nb), (nb, ne)]),
+                                )
+                            }),
+                        );
+                        let p = Operator::new(
+                            p,
+                            runs.map(|r| (Mirror::of_terms(0), Mirror::of_runs(r.clone()))),
+                        );
+                        (Coupling::Expanded { z, z_op }, Some(p))
                     }
                     (_, a_fc) => {
                         let w = match a_fc {
@@ -1412,8 +1575,15 @@ impl Bvp {
                         dz_direct[(t, j)] = dz_direct[(nt - 1 - t, jm)];
                     }
                     let moments_image = a_fc.col_as_slice(jm)[1..].to_vec();
+                    // The image's length too, when the whole changing system is mirrored (its
+                    // factors then commute with the mirror exactly).
+                    let length = if schur_runs.is_some() {
+                        a_fc[(0, jm)]
+                    } else {
+                        pj.length
+                    };
                     let z = a_fc.col_as_slice_mut(j);
-                    z[0] = pj.length;
+                    z[0] = length;
                     if mirror_terms {
                         for (a, m) in moments_image.iter().enumerate() {
                             z[1 + a] = Expansion::mirror_sign(a) * m;
@@ -1516,9 +1686,18 @@ impl Bvp {
                                 col[nb + k] = gm[i];
                             }
                             if let Some(c) = ff.zcol[jm - nb] {
+                                let ci = image.and_then(|ji| ff.zcol[ji - nb]);
+                                let z_image = ci.map(|ci| a_fc.col_as_slice(nb + ci).to_vec());
                                 let z = a_fc.col_as_slice_mut(nb + c);
                                 z[0] = 1.0;
-                                ff.exp.add_inner(*y, 1.0, &mut z[1..]);
+                                match z_image {
+                                    Some(zi) => {
+                                        for a in 0..terms {
+                                            z[1 + a] = Expansion::mirror_sign(a) * zi[1 + a];
+                                        }
+                                    }
+                                    None => ff.exp.add_inner(*y, 1.0, &mut z[1..]),
+                                }
                             }
                         }
                         _ => {
@@ -1566,7 +1745,14 @@ impl Bvp {
                         nphi[(i, a)] = ph[a];
                     }
                 }
+                let ne = ff.expanded.len();
                 for (e, &k) in ff.expanded.iter().enumerate() {
+                    if schur_runs.is_some() && ne - 1 - e < e {
+                        for a in 0..t {
+                            nr[(nb + e, a)] = Expansion::mirror_sign(a) * nr[(nb + ne - 1 - e, a)];
+                        }
+                        continue;
+                    }
                     ff.exp
                         .inner_at(block.nodes[f.moving[k]], &mut ph, &mut px, &mut pz);
                     for a in 0..t {
@@ -1586,7 +1772,12 @@ impl Bvp {
         }
         let dz_body = match (far, fixed) {
             (Some(_), Some(f)) => {
-                let moments = a_fc.get(1.., 0..nb).to_owned();
+                let moments = Operator::new(
+                    a_fc.get(1.., 0..nb).to_owned(),
+                    schur_runs
+                        .is_some()
+                        .then(|| (Mirror::of_terms(0), Mirror::of_runs(vec![(0, nb)]))),
+                );
                 DzBody::Split {
                     fixed: f.clone(),
                     direct: dz_direct,
@@ -1595,24 +1786,39 @@ impl Bvp {
             }
             _ => DzBody::Dense(dz_direct),
         };
+        let ne_rows = far.map_or(0, |ff| ff.expanded.len());
         let (a_cf, body_phi) = match (inner, fixed) {
             (Some((nr, nphi)), Some(f)) => (
-                Cf::Expanded(nr),
+                Cf::Expanded(
+                    nr.clone(),
+                    Operator::new(
+                        nr,
+                        schur_runs.as_ref().map(|_| {
+                            (
+                                Mirror::of_runs(vec![(0, nb), (nb, ne_rows)]),
+                                Mirror::of_terms(0),
+                            )
+                        }),
+                    ),
+                ),
                 BodyPhi::Split {
                     fixed: f.clone(),
                     // With the changing system mirrored, its columns of the mirror images are
                     // their images' (mirrored): half the entries for the products of the solves.
                     direct: match &schur_runs {
-                        Some(runs) => Operator::Mirrored(MirroredBlocks::new(
+                        Some(runs) => Operator::Mirrored(Box::new(MirroredBlocks::new(
                             body_phi.as_ref(),
-                            Mirror {
-                                runs: vec![(0, nb)],
-                            },
-                            Mirror { runs: runs.clone() },
-                        )),
+                            Mirror::of_runs(vec![(0, nb)]),
+                            Mirror::of_runs(runs.clone()),
+                        ))),
                         None => Operator::Whole(body_phi),
                     },
-                    inner: nphi,
+                    inner: Operator::new(
+                        nphi,
+                        schur_runs
+                            .is_some()
+                            .then(|| (Mirror::of_runs(vec![(0, nb)]), Mirror::of_terms(0))),
+                    ),
                 },
             ),
             _ => (Cf::Dense(a_cf), BodyPhi::Dense(body_phi)),
@@ -1659,8 +1865,8 @@ impl Bvp {
                     .expect("a split operator has a far field");
                 let k = sigma.ncols();
                 let d = product(direct.as_ref(), sigma);
-                let mom = product(moments.as_ref(), sigma);
-                let f = product(far.psi_z.as_ref(), mom.as_ref());
+                let mom = moments.times(sigma);
+                let f = far.psi_z_op.times(mom.as_ref());
                 for c in 0..k {
                     for (r, &i) in fixed.moving.iter().enumerate() {
                         out[(i, c)] = d[(r, c)];
@@ -1751,8 +1957,8 @@ impl Bvp {
                 schur.solve_in_place(rc.as_mut());
                 // Psi_s^T q_f = Psi_s^T y - P x_c, for the fixed sources' potential on the body.
                 if let Some(p) = p {
-                    let mut f = v.unwrap_or_else(|| Mat::<Real>::zeros(p.nrows(), ncol));
-                    product_into(f.as_mut(), Accum::Add, p.as_ref(), rc.as_ref(), -1.0);
+                    let mut f = v.unwrap_or_else(|| Mat::<Real>::zeros(Expansion::TERMS, ncol));
+                    p.times_into(rc.as_ref(), f.as_mut(), Accum::Add, -1.0);
                     far_v = Some(f);
                 }
                 w.sub_times(fixed, nb, rc.as_ref(), y.as_mut());
@@ -1792,11 +1998,11 @@ impl Bvp {
                         x[(nb + mv[i - nb], c)]
                     }
                 });
-                direct.times_into(sc.as_ref(), phi.as_mut(), Accum::Replace);
+                direct.times_into(sc.as_ref(), phi.as_mut(), Accum::Replace, 1.0);
                 let v = far_v
                     .as_ref()
                     .expect("the far field's solve gives the fixed sources' coefficients");
-                product_into(phi.as_mut(), Accum::Add, inner.as_ref(), v.as_ref(), 1.0);
+                inner.times_into(v.as_ref(), phi.as_mut(), Accum::Add, 1.0);
             }
         }
         let mut out = Vec::with_capacity(ncol);
@@ -1974,6 +2180,55 @@ impl Lu {
 mod tests {
     use super::*;
 
+    /// A matrix that commutes with mirrors of runs and of signed fixed indices (the expansion's
+    /// functions) multiplies by its blocks as it does whole.
+    #[test]
+    fn mirrored_blocks_multiply_as_the_whole_matrix() {
+        let rows = Mirror {
+            runs: vec![(0, 5), (5, 2)],
+            fixed: vec![(7, false), (8, true), (9, true)],
+        };
+        let cols = Mirror {
+            runs: vec![(0, 4), (4, 3)],
+            fixed: vec![(7, true), (8, false)],
+        };
+        // The image of each index and its sign.
+        let map = |m: &Mirror, n: usize| -> Vec<(usize, Real)> {
+            let mut v = vec![(0, 1.0); n];
+            for &(s, l) in &m.runs {
+                for i in s..s + l {
+                    v[i] = (2 * s + l - 1 - i, 1.0);
+                }
+            }
+            for &(i, odd) in &m.fixed {
+                v[i] = (i, if odd { -1.0 } else { 1.0 });
+            }
+            v
+        };
+        let (mr, mc) = (map(&rows, 10), map(&cols, 9));
+        let a0 = Mat::<Real>::from_fn(10, 9, |i, k| {
+            (0.3 * i as Real + 0.7 * k as Real + 0.1).sin()
+        });
+        let a = Mat::<Real>::from_fn(10, 9, |i, k| {
+            let ((ii, si), (kk, sk)) = (mr[i], mc[k]);
+            a0[(i, k)] + si * sk * a0[(ii, kk)]
+        });
+        let x = Mat::<Real>::from_fn(9, 2, |k, c| (1.0 + k as Real * (c + 2) as Real).cos());
+        let whole = &a * &x;
+        let mut split = Mat::<Real>::zeros(10, 2);
+        MirroredBlocks::new(a.as_ref(), rows, cols).times_into(
+            x.as_ref(),
+            split.as_mut(),
+            Accum::Replace,
+            1.0,
+        );
+        for c in 0..2 {
+            for i in 0..10 {
+                assert!((split[(i, c)] - whole[(i, c)]).abs() < 1e-13, "({i}, {c})");
+            }
+        }
+    }
+
     /// The even and odd blocks solve a matrix that commutes with a mirror of runs (odd and even
     /// lengths, a run of one) as its whole LU does.
     #[test]
@@ -1987,7 +2242,7 @@ mod tests {
         let a = Mat::<Real>::from_fn(n, n, |i, k| a0[(i, k)] + a0[(image[i], image[k])]);
         let r = Mat::<Real>::from_fn(n, 3, |i, c| (1.0 + i as Real * (c + 1) as Real).cos());
         let (mut x, mut y) = (r.clone(), r.clone());
-        MirroredLu::new(a.as_ref(), Mirror { runs }).solve_in_place(x.as_mut());
+        MirroredLu::new(a.as_ref(), Mirror::of_runs(runs)).solve_in_place(x.as_mut());
         Lu::new(a.clone()).solve_in_place(y.as_mut());
         let ax = &a * &x;
         for c in 0..3 {
