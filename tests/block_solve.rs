@@ -3,7 +3,7 @@
 //! their rows of the moving sources come from the multipole expansion, and each step factorises
 //! only the Schur complement on the body panels and the nearer nodes. Its solutions must be as
 //! backward-stable as a partial-pivoting LU of the whole matrix: normwise backward error below
-//! 1e-15 and within 4x the whole LU's (measured 5.8e-18..1.8e-17 against 2.7e-17..3.4e-17, F
+//! 1e-15 and within 4x the whole LU's (measured 5.5e-18..1.1e-17 against 2.7e-17..3.4e-17, F
 //! solved by its mirrored blocks, the circle's panels in heave assembled from their mirror
 //! images and its Schur complement factorised by its even and odd blocks; 9.5e-18..2.4e-17 with
 //! F's LU); the expanded matrix must agree with the directly assembled one to the direct
@@ -11,8 +11,8 @@
 //! 1.7e-13 for the circle's arcs), and the solution with the whole LU's of the direct matrix
 //! within 1e-8 (measured 1.2e-10..2.0e-10: the condition number times the residual), the
 //! potential on the body (the fixed sources' part also from the expansion) with the direct
-//! problem's within 1e-8 (measured 1.1e-14..9.0e-12; 1.2e-14..7.7e-12 with F's LU). The plain
-//! relative residual |Ax - b| / |b| is 1.6e-14..2.9e-11 (2.1e-14..7.0e-11 with F's LU).
+//! problem's within 1e-8 (measured 1.3e-14..7.1e-12; 1.2e-14..7.7e-12 with F's LU). The plain
+//! relative residual |Ax - b| / |b| is 1.1e-14..2.0e-11 (2.1e-14..7.0e-11 with F's LU).
 
 use accpot::bvp::Bvp;
 use accpot::config::{Config, Dof, MotionMode, SectionShape};
