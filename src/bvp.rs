@@ -103,7 +103,7 @@ pub struct FixedPart {
 /// (`a[image[i]] = -a[i]`, zero on those of sign 1), each given by its values on the
 /// representatives: the first halves of the runs (the middle of an odd run is its own image and
 /// belongs to the even part alone), then the fixed indices of its sign.
-#[derive(Debug, Clone, PartialEq, Default)]
+#[derive(Debug, Clone)]
 struct Mirror {
     runs: Vec<(usize, usize)>,
     /// Indices that are their own image, and whether with the sign -1.
@@ -791,12 +791,10 @@ impl FreeSurfaceBlock {
                 a.col_as_slice_mut(k).copy_from_slice(&image);
             }
         }
-        if !mirrored {
-            self.gz_mirror = None;
-        } else if self.gz_mirror.is_some() {
+        if mirrored {
             self.split_gz(&own);
         } else {
-            self.split_gz(&(0..n / 2).collect::<Vec<_>>());
+            self.gz_mirror = None;
         }
         self.refresh_fixed(fs);
     }
@@ -912,7 +910,7 @@ impl FreeSurfaceBlock {
             gz_mirror: None,
         };
         if laid_out_alike(&b.sources, n, |k| k) {
-            b.split_gz(&(0..n / 2).collect::<Vec<_>>());
+            b.split_gz(&[]);
         }
         b
     }
@@ -1805,14 +1803,15 @@ impl Bvp {
                     fixed: f.clone(),
                     // With the changing system mirrored, its columns of the mirror images are
                     // their images' (mirrored): half the entries for the products of the solves.
-                    direct: match &schur_runs {
-                        Some(runs) => Operator::Mirrored(Box::new(MirroredBlocks::new(
-                            body_phi.as_ref(),
-                            Mirror::of_runs(vec![(0, nb)]),
-                            Mirror::of_runs(runs.clone()),
-                        ))),
-                        None => Operator::Whole(body_phi),
-                    },
+                    direct: Operator::new(
+                        body_phi,
+                        schur_runs.as_ref().map(|runs| {
+                            (
+                                Mirror::of_runs(vec![(0, nb)]),
+                                Mirror::of_runs(runs.clone()),
+                            )
+                        }),
+                    ),
                     inner: Operator::new(
                         nphi,
                         schur_runs
