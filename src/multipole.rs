@@ -53,7 +53,8 @@ impl Expansion {
     /// The parity of `phi_a` under the mirror about the vertical line through the centre,
     /// `phi_a(M q) = mirror_sign(a) phi_a(q)` (`tau -> -conj(tau)`: `Re tau^k` has the sign
     /// `(-1)^k`, `Im tau^k` the opposite), and so of the moments of mirrored panels and of the
-    /// normal derivatives at mirrored points with mirrored normals.
+    /// normal derivatives at mirrored points with mirrored normals. The outer functions
+    /// (`sigma^-k`) and their z-derivatives have the same parities.
     pub fn mirror_sign(a: usize) -> Real {
         let k = a.div_ceil(2);
         let even = k.is_multiple_of(2);
@@ -217,6 +218,21 @@ mod tests {
                 (db - s * da).abs() <= 1e-15 * da.abs().max(1e-300),
                 "dphi_{k}/dn"
             );
+        }
+        // The outer functions and their z-derivatives far from the centre.
+        let p = Vec2::new(5.3, -1.9);
+        let (mut oa, mut oaz, mut ob, mut obz) =
+            (vec![0.0; t], vec![0.0; t], vec![0.0; t], vec![0.0; t]);
+        e.outer(p, &mut oa, &mut oaz);
+        e.outer(Vec2::new(-p.x, p.y), &mut ob, &mut obz);
+        for k in 0..t {
+            let s = Expansion::mirror_sign(k);
+            for (x, y, what) in [(oa[k], ob[k], "psi"), (oaz[k], obz[k], "dpsi/dz")] {
+                assert!(
+                    (y - s * x).abs() <= 1e-15 * x.abs().max(1e-300),
+                    "{what}_{k}"
+                );
+            }
         }
         assert_eq!(Expansion::mirror_sign(0), 1.0);
         assert_eq!(Expansion::mirror_sign(1), -1.0);
