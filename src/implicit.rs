@@ -65,22 +65,23 @@ const MIRROR_TOLERANCE: Real = 1e-10;
 /// x2 = S^-1 (r1 - A C^-1 r2),   x1 = C^-1 (r2 - A x2),
 /// ```
 ///
-/// with `E = S^-1 [I | -A C^-1]` formed once (an LU of S solved for those columns): a solve is
-/// then two matrix-vector products (E, and D in `A x2`) instead of two products with `D` and two
-/// triangular solves; with the mirror split ([`FrozenOperator`]) one pair per block. `J0` only
+/// with `S^-1` formed once (an LU of S solved for the identity) and `A C^-1 r2` applied as
+/// `alpha C^-1 r2 - h^2/12 g D (C^-1 r2)`: a solve is three matrix-vector products of the order of
+/// D (D, S^-1, D again for `A x2`) with two distinct matrices, so D's second product reads it
+/// from cache; with the mirror split ([`FrozenOperator`]) one such triple per block. `J0` only
 /// preconditions the iteration: the round-off of the explicit inverse is corrected by the next
 /// correction, as any error of the iterate is.
 pub struct FrozenJacobian {
     h: Real,
     op: Arc<FrozenOperator>,
-    /// Per block of the operator: alpha and gamma on its nodes, `E = S^-1 [I | -A C^-1]`.
+    /// Per block of the operator: alpha and gamma on its nodes, `S^-1`.
     blocks: Vec<JacobianBlock>,
 }
 
 struct JacobianBlock {
     alpha: Vec<Real>,
     gamma: Vec<Real>,
-    e: Mat<Real>,
+    s_inv: Mat<Real>,
 }
 
 impl std::fmt::Debug for FrozenJacobian {
@@ -284,15 +285,13 @@ impl FrozenJacobian {
                 let mut schur =
                     Mat::<Real>::from_fn(n, n, |i, k| -(a + b * (nu[i] + nu[k])) * d[(i, k)]);
                 product_into(schur.as_mut(), Accum::Add, ac.as_ref(), am.as_ref(), -1.0);
-                let rhs = Mat::<Real>::from_fn(n, 2 * n, |i, k| {
-                    if k < n {
-                        if i == k { 1.0 } else { 0.0 }
-                    } else {
-                        -ac[(i, k - n)]
-                    }
-                });
-                let e = schur.partial_piv_lu().solve(rhs);
-                JacobianBlock { alpha, gamma, e }
+                let identity = Mat::<Real>::from_fn(n, n, |i, k| if i == k { 1.0 } else { 0.0 });
+                let s_inv = schur.partial_piv_lu().solve(identity);
+                JacobianBlock {
+                    alpha,
+                    gamma,
+                    s_inv,
+                }
             })
             .collect();
         let j = Self { h, op, blocks };
@@ -320,11 +319,14 @@ impl FrozenJacobian {
         let mut x1 = Vec::with_capacity(self.blocks.len());
         let mut x2 = Vec::with_capacity(self.blocks.len());
         for (((blk, d), r0), r1) in self.blocks.iter().zip(&op.blocks).zip(&r0).zip(&r1) {
-            let mut rr = Vec::with_capacity(r0.len() + r1.len());
-            rr.extend_from_slice(r0);
-            rr.extend_from_slice(r1);
-            let y2 = times(blk.e.as_ref(), &rr);
-            // A y2 = alpha y2 - h^2/12 g D y2.
+            // u = r1 - A C^-1 r2 = r1 - alpha v + h^2/12 g D v with v = C^-1 r2.
+            let v: Vec<Real> = r1.iter().zip(&blk.gamma).map(|(r, g)| r / g).collect();
+            let dv = times(d.as_ref(), &v);
+            let u: Vec<Real> = (0..v.len())
+                .map(|i| r0[i] - blk.alpha[i] * v[i] + c * dv[i])
+                .collect();
+            let y2 = times(blk.s_inv.as_ref(), &u);
+            // A y2 = alpha y2 - h^2/12 g D y2 (D read again while it is still in cache).
             let dy = times(d.as_ref(), &y2);
             let y1 = (0..y2.len())
                 .map(|i| (r1[i] - (blk.alpha[i] * y2[i] - c * dy[i])) / blk.gamma[i])
