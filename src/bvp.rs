@@ -197,6 +197,28 @@ impl Mirror {
         }
     }
 
+    /// [`Mirror::gather`] of `u + sign v`, the sums formed on the representatives only.
+    fn gather_sum(&self, u: &[Real], v: &[Real], sign: Real, odd: bool, out: &mut [Real]) {
+        let mut o = 0;
+        for &(start, len) in &self.runs {
+            let h = if odd { len / 2 } else { len.div_ceil(2) };
+            for ((x, a), b) in out[o..o + h]
+                .iter_mut()
+                .zip(&u[start..start + h])
+                .zip(&v[start..start + h])
+            {
+                *x = a + sign * b;
+            }
+            o += h;
+        }
+        for &(i, f) in &self.fixed {
+            if f == odd {
+                out[o] = u[i] + sign * v[i];
+                o += 1;
+            }
+        }
+    }
+
     /// `out (+)= s + a` from the parts' values `s`, `a` on the representatives.
     fn join(&self, s: &[Real], a: &[Real], out: &mut [Real], accum: Accum) {
         let (mut e, mut o) = (0, 0);
@@ -243,8 +265,6 @@ impl Mirror {
     fn blocks(&self, a: MatRef<'_, Real>, cols: &Mirror) -> [Mat<Real>; 2] {
         let mut even = Mat::<Real>::zeros(self.even_len(), cols.even_len());
         let mut odd = Mat::<Real>::zeros(self.odd_len(), cols.odd_len());
-        let n = a.nrows();
-        let mut u = vec![0.0; n];
         let (mut ce, mut co) = (0, 0);
         for &(start, len) in &cols.runs {
             for k in start..start + len.div_ceil(2) {
@@ -255,14 +275,8 @@ impl Mirror {
                     ce += 1;
                     continue;
                 }
-                for i in 0..n {
-                    u[i] = ak[i] + am[i];
-                }
-                self.gather(&u, false, even.col_as_slice_mut(ce));
-                for i in 0..n {
-                    u[i] = ak[i] - am[i];
-                }
-                self.gather(&u, true, odd.col_as_slice_mut(co));
+                self.gather_sum(ak, am, 1.0, false, even.col_as_slice_mut(ce));
+                self.gather_sum(ak, am, -1.0, true, odd.col_as_slice_mut(co));
                 ce += 1;
                 co += 1;
             }
@@ -767,10 +781,17 @@ impl FreeSurfaceBlock {
                 gzc[k] = mgz[r];
             }
         }
-        for m in 0..n {
-            for &k in &images {
-                self.g[(k, m)] = self.g[(n - 1 - k, n - 1 - m)];
-                self.gz[(k, m)] = self.gz[(n - 1 - k, n - 1 - m)];
+        let mut buf = vec![0.0; images.len()];
+        for a in [&mut self.g, &mut self.gz] {
+            for m in 0..n {
+                let image = a.col_as_slice(n - 1 - m);
+                for (b, &k) in buf.iter_mut().zip(&images) {
+                    *b = image[n - 1 - k];
+                }
+                let col = a.col_as_slice_mut(m);
+                for (b, &k) in buf.iter().zip(&images) {
+                    col[k] = *b;
+                }
             }
         }
         // Columns of the moved sources.
@@ -785,9 +806,12 @@ impl FreeSurfaceBlock {
             );
             self.gz.col_as_slice_mut(k).copy_from_slice(&gz);
         }
+        let mut image = vec![0.0; n];
         for &k in &images {
             for a in [&mut self.g, &mut self.gz] {
-                let image: Vec<Real> = a.col_as_slice(n - 1 - k).iter().rev().copied().collect();
+                for (x, y) in image.iter_mut().zip(a.col_as_slice(n - 1 - k).iter().rev()) {
+                    *x = *y;
+                }
                 a.col_as_slice_mut(k).copy_from_slice(&image);
             }
         }
