@@ -43,10 +43,10 @@ use std::sync::Arc;
 /// put, so they are computed once.
 #[derive(Debug, Clone)]
 pub struct FreeSurfaceBlock {
-    /// `G(p_k, y_m)`.
-    pub g: Mat<Real>,
-    /// `dG/dz(p_k, y_m)`.
-    pub gz: Mat<Real>,
+    /// `G(p_k, y_m)`, except on the rows kept apart in `moved` ([`FreeSurfaceBlock::g`]).
+    g: Mat<Real>,
+    /// `dG/dz(p_k, y_m)`, except on the rows kept apart in `moved` ([`FreeSurfaceBlock::gz`]).
+    gz: Mat<Real>,
     /// Source positions.
     pub sources: Vec<Vec2>,
     /// Node positions.
@@ -61,6 +61,22 @@ pub struct FreeSurfaceBlock {
     /// the products of every evaluation read half the entries. Kept with `gz` by
     /// [`FreeSurfaceBlock::new`] and [`FreeSurfaceBlock::update`].
     gz_mirror: Option<MirroredBlocks>,
+    /// The rows of the nodes that moved in the last update, kept apart from `g` and `gz` (whose
+    /// own rows of those nodes, and `gz_mirror`'s, are then stale): a moving node's row spans
+    /// every column of the column-major matrices, so writing it there touches a cache line per
+    /// column, while here the rows of all moved nodes of one column are contiguous.
+    moved: Option<MovedRows>,
+}
+
+/// Rows of [`FreeSurfaceBlock`] kept apart: G and dG/dz at the nodes `idx` (sorted) of every
+/// source, column-major (`idx.len()` x n).
+#[derive(Debug, Clone)]
+struct MovedRows {
+    idx: Vec<usize>,
+    /// Position in `idx` of each node (`usize::MAX` for the rows not kept apart).
+    pos: Vec<usize>,
+    g: Mat<Real>,
+    gz: Mat<Real>,
 }
 
 /// The rows and columns of the free-surface nodes that never move (the nodes that do not follow
@@ -737,7 +753,8 @@ impl FreeSurfaceBlock {
 
     /// Turn this block (of a grid with the same layout as `fs`) into the block of `fs` in place:
     /// the rows and columns of the nodes and sources that differ from its own are recomputed,
-    /// with the same values, bit for bit, as [`FreeSurfaceBlock::new`].
+    /// with the same values, bit for bit, as [`FreeSurfaceBlock::new`]. The rows are kept apart
+    /// ([`MovedRows`]) while the same nodes move from update to update.
     pub fn update(&mut self, fs: &FreeSurfaceGrid) {
         let n = fs.len();
         let moved: Vec<usize> = (0..n)
@@ -751,6 +768,21 @@ impl FreeSurfaceBlock {
             self.nodes[k] = Vec2::new(fs.y[k], 0.0);
             self.sources[k] = Vec2::new(fs.y[k], fs.height[k]);
         }
+        // Another set of moving nodes: the rows kept apart go back into the matrices first.
+        if self.moved.as_ref().is_none_or(|r| r.idx != moved) {
+            self.flush_moved();
+            let mut pos = vec![usize::MAX; n];
+            for (p, &k) in moved.iter().enumerate() {
+                pos[k] = p;
+            }
+            self.moved = Some(MovedRows {
+                idx: moved.clone(),
+                pos,
+                g: Mat::zeros(moved.len(), n),
+                gz: Mat::zeros(moved.len(), n),
+            });
+        }
+        let rows = self.moved.as_mut().expect("rows kept apart");
         let nx: Vec<Real> = self.nodes.iter().map(|p| p.x).collect();
         let nz: Vec<Real> = self.nodes.iter().map(|p| p.y).collect();
         let (mut gx, mut gz) = (vec![0.0; n], vec![0.0; n]);
@@ -767,34 +799,45 @@ impl FreeSurfaceBlock {
         } else {
             (moved.clone(), Vec::new())
         };
-        // Rows, a column at a time (the matrices are column-major): G and dG/dz of each source
-        // at the moved nodes, the same values as from the nodes' side.
+        // Rows: G and dG/dz of each source at the moved nodes, the same values as from the
+        // nodes' side.
         let mx: Vec<Real> = own.iter().map(|&k| self.nodes[k].x).collect();
         let mz: Vec<Real> = own.iter().map(|&k| self.nodes[k].y).collect();
         let nm = own.len();
         let (mut mg, mut mgx, mut mgz) = (vec![0.0; nm], vec![0.0; nm], vec![0.0; nm]);
+        let own_pos: Vec<usize> = own.iter().map(|&k| rows.pos[k]).collect();
+        let image_pos: Vec<(usize, usize)> = images
+            .iter()
+            .map(|&k| (rows.pos[k], rows.pos[n - 1 - k]))
+            .collect();
         for m in 0..n {
             point_sources(self.sources[m], &mx, &mz, &mut mg, &mut mgx, &mut mgz);
-            let (gc, gzc) = (self.g.col_as_slice_mut(m), self.gz.col_as_slice_mut(m));
-            for (r, &k) in own.iter().enumerate() {
-                gc[k] = mg[r];
-                gzc[k] = mgz[r];
+            let (gc, gzc) = (rows.g.col_as_slice_mut(m), rows.gz.col_as_slice_mut(m));
+            for (r, &p) in own_pos.iter().enumerate() {
+                gc[p] = mg[r];
+                gzc[p] = mgz[r];
             }
         }
-        let mut buf = vec![0.0; images.len()];
-        for a in [&mut self.g, &mut self.gz] {
+        for a in [&mut rows.g, &mut rows.gz] {
             for m in 0..n {
-                let image = a.col_as_slice(n - 1 - m);
-                for (b, &k) in buf.iter_mut().zip(&images) {
-                    *b = image[n - 1 - k];
+                let (low, high) = (m.min(n - 1 - m), m.max(n - 1 - m));
+                if low == high {
+                    let col = a.col_as_slice_mut(m);
+                    for &(p, pi) in &image_pos {
+                        col[p] = col[pi];
+                    }
+                    continue;
                 }
-                let col = a.col_as_slice_mut(m);
-                for (b, &k) in buf.iter().zip(&images) {
-                    col[k] = *b;
+                // Column m from column n - 1 - m (both in one split of the matrix's storage).
+                let (lo, hi) = a.as_mut().split_at_col_mut(high);
+                let (lo, hi) = (column(lo, low), column(hi, 0));
+                let (col, image) = if m == low { (lo, hi) } else { (hi, lo) };
+                for &(p, pi) in &image_pos {
+                    col[p] = image[pi];
                 }
             }
         }
-        // Columns of the moved sources.
+        // Columns of the moved sources, and their entries on the rows kept apart.
         for &k in &own {
             point_sources(
                 self.sources[k],
@@ -815,18 +858,80 @@ impl FreeSurfaceBlock {
                 a.col_as_slice_mut(k).copy_from_slice(&image);
             }
         }
+        for &k in &moved {
+            for (a, kept) in [(&self.g, &mut rows.g), (&self.gz, &mut rows.gz)] {
+                let (col, kc) = (a.col_as_slice(k), kept.col_as_slice_mut(k));
+                for (p, &i) in rows.idx.iter().enumerate() {
+                    kc[p] = col[i];
+                }
+            }
+        }
         if mirrored {
-            self.split_gz(&own);
+            self.split_gz(&own, false);
         } else {
             self.gz_mirror = None;
         }
         self.refresh_fixed(fs);
     }
 
-    /// Recompute the rows and columns `reps` (nodes of the first half) of the even and odd blocks
-    /// of `gz` ([`FreeSurfaceBlock::gz_mirror`]), all of them when there are none yet; the grid
-    /// laid out alike on both sides (an odd number of nodes has no split).
-    fn split_gz(&mut self, reps: &[usize]) {
+    /// Write the rows kept apart back into `g` and `gz` (and `gz_mirror`'s rows of them).
+    fn flush_moved(&mut self) {
+        let Some(rows) = self.moved.take() else {
+            return;
+        };
+        let n = self.g.ncols();
+        for (a, kept) in [(&mut self.g, &rows.g), (&mut self.gz, &rows.gz)] {
+            for m in 0..n {
+                let (col, kc) = (a.col_as_slice_mut(m), kept.col_as_slice(m));
+                for (p, &i) in rows.idx.iter().enumerate() {
+                    col[i] = kc[p];
+                }
+            }
+        }
+        if self.gz_mirror.is_some() {
+            // The rows' representatives (the kept set of a mirrored block is symmetric).
+            let reps: Vec<usize> = rows
+                .idx
+                .iter()
+                .map(|&k| k.min(n - 1 - k))
+                .collect::<std::collections::BTreeSet<_>>()
+                .into_iter()
+                .collect();
+            self.split_gz(&reps, true);
+        }
+    }
+
+    /// `G(p_k, y_m)`.
+    pub fn g(&self, k: usize, m: usize) -> Real {
+        match &self.moved {
+            Some(r) if r.pos[k] != usize::MAX => r.g[(r.pos[k], m)],
+            _ => self.g[(k, m)],
+        }
+    }
+
+    /// `dG/dz(p_k, y_m)`.
+    pub fn gz(&self, k: usize, m: usize) -> Real {
+        match &self.moved {
+            Some(r) if r.pos[k] != usize::MAX => r.gz[(r.pos[k], m)],
+            _ => self.gz[(k, m)],
+        }
+    }
+
+    /// Column `m` of G (every node) into `out`.
+    fn g_column(&self, m: usize, out: &mut [Real]) {
+        out.copy_from_slice(self.g.col_as_slice(m));
+        if let Some(r) = &self.moved {
+            for (p, &i) in r.idx.iter().enumerate() {
+                out[i] = r.g[(p, m)];
+            }
+        }
+    }
+
+    /// Recompute the rows (if `rows`) and columns `reps` (nodes of the first half) of the even
+    /// and odd blocks of `gz` ([`FreeSurfaceBlock::gz_mirror`]), all of them when there are none
+    /// yet; the grid laid out alike on both sides (an odd number of nodes has no split). The rows
+    /// of `gz` read must be current.
+    fn split_gz(&mut self, reps: &[usize], rows: bool) {
         let n = self.gz.nrows();
         if n < 2 || !n.is_multiple_of(2) {
             self.gz_mirror = None;
@@ -841,11 +946,13 @@ impl FreeSurfaceBlock {
         };
         // Rows a column at a time (the matrices are column-major), then the columns.
         for (m, sign) in split.parts.iter_mut().zip([1.0, -1.0]) {
-            for c in 0..h {
-                let (own, image) = (gz.col_as_slice(c), gz.col_as_slice(n - 1 - c));
-                let col = m.col_as_slice_mut(c);
-                for &k in reps {
-                    col[k] = own[k] + sign * image[k];
+            if rows {
+                for c in 0..h {
+                    let (own, image) = (gz.col_as_slice(c), gz.col_as_slice(n - 1 - c));
+                    let col = m.col_as_slice_mut(c);
+                    for &k in reps {
+                        col[k] = own[k] + sign * image[k];
+                    }
                 }
             }
             for &k in reps {
@@ -876,10 +983,31 @@ impl FreeSurfaceBlock {
     }
 
     /// `out += gz q` (`q` free-surface source strengths, `out` nodes).
-    fn add_gz_times(&self, q: MatRef<'_, Real>, out: MatMut<'_, Real>) {
+    fn add_gz_times(&self, q: MatRef<'_, Real>, mut out: MatMut<'_, Real>) {
+        let k = q.ncols();
+        // The rows kept apart: their part of `out` before the product, and their products.
+        let kept = self.moved.as_ref().map(|r| {
+            let mut prod = Mat::<Real>::zeros(r.idx.len(), k);
+            product_into(prod.as_mut(), Accum::Replace, r.gz.as_ref(), q, 1.0);
+            for c in 0..k {
+                let (pc, oc) = (prod.col_as_slice_mut(c), column(out.as_mut(), c));
+                for (x, &i) in pc.iter_mut().zip(&r.idx) {
+                    *x += oc[i];
+                }
+            }
+            (r, prod)
+        });
         match &self.gz_mirror {
-            Some(split) => split.times_into(q, out, Accum::Add, 1.0),
-            None => product_into(out, Accum::Add, self.gz.as_ref(), q, 1.0),
+            Some(split) => split.times_into(q, out.as_mut(), Accum::Add, 1.0),
+            None => product_into(out.as_mut(), Accum::Add, self.gz.as_ref(), q, 1.0),
+        }
+        if let Some((r, prod)) = kept {
+            for c in 0..k {
+                let (pc, oc) = (prod.col_as_slice(c), column(out.as_mut(), c));
+                for (x, &i) in pc.iter().zip(&r.idx) {
+                    oc[i] = *x;
+                }
+            }
         }
     }
 
@@ -932,9 +1060,10 @@ impl FreeSurfaceBlock {
             fixed,
             core,
             gz_mirror: None,
+            moved: None,
         };
         if laid_out_alike(&b.sources, n, |k| k) {
-            b.split_gz(&[]);
+            b.split_gz(&[], true);
         }
         b
     }
@@ -945,6 +1074,7 @@ impl FreeSurfaceBlock {
         if self.fixed.as_ref().is_some_and(|f| f.key == moving) {
             return;
         }
+        self.flush_moved();
         self.fixed = FixedPart::new(
             &self.g,
             &self.nodes,
@@ -1214,7 +1344,7 @@ impl Fc {
                 }
                 let still = Mat::<Real>::from_fn(m + 1, far.still.len(), |r, c| {
                     if r < m {
-                        block.g[(fixed.fixed[r], fixed.moving[far.still[c]])]
+                        block.g(fixed.fixed[r], fixed.moving[far.still[c]])
                     } else {
                         1.0
                     }
@@ -1345,7 +1475,7 @@ impl Assembly {
                     }
                     for i in 0..=m {
                         a[(f_of(i), f_of(j))] = match (i < m, j < m) {
-                            (true, true) => block.g[(fixed.fixed[i], fixed.fixed[j])],
+                            (true, true) => block.g(fixed.fixed[i], fixed.fixed[j]),
                             (false, false) => 0.0,
                             _ => 1.0,
                         };
@@ -1579,6 +1709,7 @@ impl Bvp {
             let mut fgx = vec![0.0; nt];
             let mut rows = vec![0.0; nf + nc];
             let mut trows = vec![0.0; nt];
+            let mut gcol = vec![0.0; nf];
             for (j, pj) in panels.iter().enumerate() {
                 let image = (mirrored && nb - 1 - j < j).then_some(nb - 1 - j);
                 if let (Some(jm), Some(ff)) = (image, far) {
@@ -1700,7 +1831,8 @@ impl Bvp {
                         col[i] = Vec2::new(gx[i], gz[i]).dot(&pi.n);
                     }
                 }
-                let gm = block.g.col_as_slice(m);
+                block.g_column(m, &mut gcol);
+                let gm = &gcol[..];
                 if changing {
                     match (far, fixed) {
                         (Some(ff), Some(f)) => {

@@ -227,7 +227,7 @@ fn updated_free_surface_block_is_the_new_block_bit_for_bit() {
         let q: Vec<f64> = (0..n).map(|k| (0.37 * k as f64).sin() + 0.2).collect();
         let dz_whole = |blk: &FreeSurfaceBlock| -> Vec<f64> {
             (0..n)
-                .map(|i| (0..n).map(|m| blk.gz[(i, m)] * q[m]).sum())
+                .map(|i| (0..n).map(|m| blk.gz(i, m) * q[m]).sum())
                 .collect()
         };
         let agree = |blk: &FreeSurfaceBlock, what: &str| {
@@ -249,17 +249,81 @@ fn updated_free_surface_block_is_the_new_block_bit_for_bit() {
         agree(&back, "block updated back to rest");
         for k in 0..n {
             for i in 0..n {
+                assert_eq!(b.g(i, k).to_bits(), fresh.g(i, k).to_bits(), "G ({i}, {k})");
                 assert_eq!(
-                    b.g[(i, k)].to_bits(),
-                    fresh.g[(i, k)].to_bits(),
-                    "G ({i}, {k})"
-                );
-                assert_eq!(
-                    b.gz[(i, k)].to_bits(),
-                    fresh.gz[(i, k)].to_bits(),
+                    b.gz(i, k).to_bits(),
+                    fresh.gz(i, k).to_bits(),
                     "dG/dz ({i}, {k})"
                 );
             }
+        }
+    }
+}
+
+/// The rows of the nodes that move are kept apart from the block's matrices while the same nodes
+/// move, and written back when another set moves: through a sequence of updates whose moved sets
+/// change (both sides, one side, the other side, both alike again), the block equals the fresh
+/// one bit for bit and dphi/dz from the sources (by the blocks or whole, with the rows kept
+/// apart) equals the whole product.
+#[test]
+fn free_surface_block_through_changing_moved_sets() {
+    use accpot::bvp::FreeSurfaceBlock;
+    let mut c = Config::default();
+    c.mesh.body_panels = 80;
+    c.mesh.fs_nodes_per_wavelength = 15.0;
+    let sim = Simulation::new(c).unwrap();
+    let rest = sim.free_surface().clone();
+    let (l, r) = rest.rest_waterline;
+    let mut b = FreeSurfaceBlock::new(&rest);
+    // (waterline shifts, the sources of a pair of far nodes lowered, laid out alike): the
+    // second moves another set of nodes than the first, which it does not contain (the rows of
+    // the first set go back into the matrices and into the blocks of dG/dz).
+    let steps = [
+        (-0.03, 0.03, false, true),
+        (-0.03, 0.03, true, true),
+        (-0.05, 0.03, true, false),
+        (-0.05, 0.06, false, false),
+        (-0.02, 0.02, false, true),
+        (-0.03, 0.03, false, true),
+        (0.0, 0.0, false, true),
+    ];
+    for (s, &(dl, dr, lowered, alike)) in steps.iter().enumerate() {
+        let mut fs = rest.follow(l + dl, r + dr);
+        let n = fs.len();
+        if lowered {
+            fs.height[5] -= 0.01;
+            fs.height[n - 6] -= 0.01;
+        }
+        b.update(&fs);
+        assert_eq!(b.is_gz_mirrored(), alike, "step {s}: the split of dG/dz");
+        let fresh = FreeSurfaceBlock::new(&fs);
+        for k in 0..n {
+            for i in 0..n {
+                assert_eq!(
+                    b.g(i, k).to_bits(),
+                    fresh.g(i, k).to_bits(),
+                    "step {s}: G({i}, {k})"
+                );
+                assert_eq!(
+                    b.gz(i, k).to_bits(),
+                    fresh.gz(i, k).to_bits(),
+                    "step {s}: dG/dz({i}, {k})"
+                );
+            }
+        }
+        let q: Vec<f64> = (0..n).map(|k| (0.37 * k as f64).sin() + 0.2).collect();
+        let whole: Vec<f64> = (0..n)
+            .map(|i| (0..n).map(|m| fresh.gz(i, m) * q[m]).sum())
+            .collect();
+        let scale = whole.iter().fold(0.0f64, |a, v| a.max(v.abs()));
+        let by_block = b.dz_of_sources(&q);
+        for i in 0..n {
+            assert!(
+                (by_block[i] - whole[i]).abs() < 1e-13 * scale,
+                "step {s}: dphi/dz at node {i}: {} against {}",
+                by_block[i],
+                whole[i]
+            );
         }
     }
 }

@@ -15,13 +15,13 @@ fn assert_block_is_fresh(sim: &Simulation, what: &str) {
     for m in 0..n {
         for k in 0..n {
             assert_eq!(
-                geo.block.g[(k, m)].to_bits(),
-                fresh.g[(k, m)].to_bits(),
+                geo.block.g(k, m).to_bits(),
+                fresh.g(k, m).to_bits(),
                 "{what}: G({k}, {m})"
             );
             assert_eq!(
-                geo.block.gz[(k, m)].to_bits(),
-                fresh.gz[(k, m)].to_bits(),
+                geo.block.gz(k, m).to_bits(),
+                fresh.gz(k, m).to_bits(),
                 "{what}: dG/dz({k}, {m})"
             );
         }
