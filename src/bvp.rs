@@ -2312,8 +2312,30 @@ impl Lu {
         }
     }
 
-    fn solve_in_place(&self, rhs: MatMut<'_, Real>) {
+    fn solve_in_place(&self, mut rhs: MatMut<'_, Real>) {
         let n = self.factors.nrows();
+        if rhs.ncols() == 1 {
+            // One column: the substitutions as column axpys, faster than faer's blocked
+            // triangular solves for one right-hand side at these orders.
+            let x = column(rhs.as_mut(), 0);
+            let b: Vec<Real> = self.perm.iter().map(|&p| x[p]).collect();
+            x.copy_from_slice(&b);
+            for j in 0..n {
+                let (v, col) = (x[j], &self.factors.col_as_slice(j)[j + 1..]);
+                for (xi, l) in x[j + 1..].iter_mut().zip(col) {
+                    *xi -= l * v;
+                }
+            }
+            for j in (0..n).rev() {
+                let col = self.factors.col_as_slice(j);
+                x[j] /= col[j];
+                let v = x[j];
+                for (xi, u) in x[..j].iter_mut().zip(&col[..j]) {
+                    *xi -= u * v;
+                }
+            }
+            return;
+        }
         let mut mem = MemBuffer::new(solve::solve_in_place_scratch::<usize, Real>(
             n,
             rhs.ncols(),
