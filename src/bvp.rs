@@ -124,38 +124,48 @@ struct Mirror {
     runs: Vec<(usize, usize)>,
     /// Indices that are their own image, and whether with the sign -1.
     fixed: Vec<(usize, bool)>,
+    /// The fixed indices of the sign 1, then those of the sign -1 (each in the order of
+    /// `fixed`).
+    by_sign: [Vec<usize>; 2],
 }
 
 impl Mirror {
-    /// The reversal of `runs`.
-    fn of_runs(runs: Vec<(usize, usize)>) -> Self {
+    /// The reversal of `runs` with the signed fixed indices `fixed`.
+    fn new(runs: Vec<(usize, usize)>, fixed: Vec<(usize, bool)>) -> Self {
+        let by_sign =
+            [false, true].map(|odd| fixed.iter().filter(|f| f.1 == odd).map(|f| f.0).collect());
         Self {
             runs,
-            fixed: Vec::new(),
+            fixed,
+            by_sign,
         }
+    }
+
+    /// The reversal of `runs`.
+    fn of_runs(runs: Vec<(usize, usize)>) -> Self {
+        Self::new(runs, Vec::new())
     }
 
     /// The expansion's functions as their own images with their parities, after `before`
     /// indices of the sign 1 (the flux row of Z, the column of C in F^-1 Y).
     fn of_terms(before: usize) -> Self {
-        Self {
-            runs: Vec::new(),
-            fixed: (0..before)
+        Self::new(
+            Vec::new(),
+            (0..before)
                 .map(|i| (i, false))
                 .chain((0..Expansion::TERMS).map(|a| (before + a, Expansion::mirror_sign(a) < 0.0)))
                 .collect(),
-        }
+        )
     }
 
     /// Number of representatives of the even part.
     fn even_len(&self) -> usize {
-        self.runs.iter().map(|r| r.1.div_ceil(2)).sum::<usize>()
-            + self.fixed.iter().filter(|f| !f.1).count()
+        self.runs.iter().map(|r| r.1.div_ceil(2)).sum::<usize>() + self.by_sign[0].len()
     }
 
     /// Number of representatives of the odd part.
     fn odd_len(&self) -> usize {
-        self.runs.iter().map(|r| r.1 / 2).sum::<usize>() + self.fixed.iter().filter(|f| f.1).count()
+        self.runs.iter().map(|r| r.1 / 2).sum::<usize>() + self.by_sign[1].len()
     }
 
     /// The even part of `u` on the representatives: `(u[i] + u[image[i]]) / 2`.
@@ -188,11 +198,8 @@ impl Mirror {
                 o += 1;
             }
         }
-        for &(i, f) in &self.fixed {
-            if f == odd {
-                out[o] = u[i];
-                o += 1;
-            }
+        for (x, &i) in out[o..].iter_mut().zip(&self.by_sign[usize::from(odd)]) {
+            *x = u[i];
         }
     }
 
@@ -205,11 +212,8 @@ impl Mirror {
             out[o..o + h].copy_from_slice(&u[start..start + h]);
             o += h;
         }
-        for &(i, f) in &self.fixed {
-            if f == odd {
-                out[o] = u[i];
-                o += 1;
-            }
+        for (x, &i) in out[o..].iter_mut().zip(&self.by_sign[usize::from(odd)]) {
+            *x = u[i];
         }
     }
 
@@ -227,11 +231,8 @@ impl Mirror {
             }
             o += h;
         }
-        for &(i, f) in &self.fixed {
-            if f == odd {
-                out[o] = u[i] + sign * v[i];
-                o += 1;
-            }
+        for (x, &i) in out[o..].iter_mut().zip(&self.by_sign[usize::from(odd)]) {
+            *x = u[i] + sign * v[i];
         }
     }
 
@@ -255,14 +256,11 @@ impl Mirror {
             e += len.div_ceil(2);
             o += h;
         }
-        for &(i, f) in &self.fixed {
-            if f {
-                put(&mut out[i], a[o]);
-                o += 1;
-            } else {
-                put(&mut out[i], s[e]);
-                e += 1;
-            }
+        for (&i, v) in self.by_sign[0].iter().zip(&s[e..]) {
+            put(&mut out[i], *v);
+        }
+        for (&i, v) in self.by_sign[1].iter().zip(&a[o..]) {
+            put(&mut out[i], *v);
         }
     }
 
@@ -2361,14 +2359,8 @@ mod tests {
     /// functions) multiplies by its blocks as it does whole.
     #[test]
     fn mirrored_blocks_multiply_as_the_whole_matrix() {
-        let rows = Mirror {
-            runs: vec![(0, 5), (5, 2)],
-            fixed: vec![(7, false), (8, true), (9, true)],
-        };
-        let cols = Mirror {
-            runs: vec![(0, 4), (4, 3)],
-            fixed: vec![(7, true), (8, false)],
-        };
+        let rows = Mirror::new(vec![(0, 5), (5, 2)], vec![(7, false), (8, true), (9, true)]);
+        let cols = Mirror::new(vec![(0, 4), (4, 3)], vec![(7, true), (8, false)]);
         // The image of each index and its sign.
         let map = |m: &Mirror, n: usize| -> Vec<(usize, Real)> {
             let mut v = vec![(0, 1.0); n];
