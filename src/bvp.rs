@@ -1708,6 +1708,23 @@ impl Bvp {
             let mut rows = vec![0.0; nf + nc];
             let mut trows = vec![0.0; nt];
             let mut gcol = vec![0.0; nf];
+            // The rows of G kept apart ([`MovedRows`]) that are rows of the changing set: (row
+            // kept apart, position in the moving list).
+            let kept_moving: Vec<(usize, usize)> = match (&block.moved, fixed) {
+                (Some(r), Some(f)) => {
+                    let mut at = vec![usize::MAX; nf];
+                    for (k, &i) in f.moving.iter().enumerate() {
+                        at[i] = k;
+                    }
+                    r.idx
+                        .iter()
+                        .enumerate()
+                        .filter(|&(_, &i)| at[i] != usize::MAX)
+                        .map(|(p, &i)| (p, at[i]))
+                        .collect()
+                }
+                _ => Vec::new(),
+            };
             for (j, pj) in panels.iter().enumerate() {
                 let image = (mirrored && nb - 1 - j < j).then_some(nb - 1 - j);
                 if let (Some(jm), Some(ff)) = (image, far) {
@@ -1829,13 +1846,18 @@ impl Bvp {
                         col[i] = Vec2::new(gx[i], gz[i]).dot(&pi.n);
                     }
                 }
-                block.g_column(m, &mut gcol);
-                let gm = &gcol[..];
                 if changing {
                     match (far, fixed) {
                         (Some(ff), Some(f)) => {
+                            // G's own column, then its rows kept apart.
+                            let gm = block.g.col_as_slice(m);
                             for (k, &i) in f.moving.iter().enumerate() {
                                 col[nb + k] = gm[i];
+                            }
+                            if let Some(r) = &block.moved {
+                                for &(p, k) in &kept_moving {
+                                    col[nb + k] = r.g[(p, m)];
+                                }
                             }
                             if let Some(c) = ff.zcol[jm - nb] {
                                 let ci = image.and_then(|ji| ff.zcol[ji - nb]);
@@ -1853,14 +1875,16 @@ impl Bvp {
                             }
                         }
                         _ => {
-                            rows[..nf].copy_from_slice(gm);
+                            block.g_column(m, &mut gcol);
+                            rows[..nf].copy_from_slice(&gcol);
                             rows[nf] = 1.0;
                             scatter(&rows, a_cc.col_as_slice_mut(jm), a_fc.col_as_slice_mut(jm));
                         }
                     }
                 } else if let Some(f) = fixed {
+                    block.g_column(m, &mut gcol);
                     for (k, &i) in f.moving.iter().enumerate() {
-                        col[nb + k] = gm[i];
+                        col[nb + k] = gcol[i];
                     }
                 }
             }
