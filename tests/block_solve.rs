@@ -6,7 +6,8 @@
 //! 1e-15 and within 4x the whole LU's (measured 5.5e-18..1.1e-17 against 2.7e-17..3.4e-17, F
 //! solved by its mirrored blocks, the circle's panels in heave assembled from their mirror
 //! images and its Schur complement factorised by its even and odd blocks; 9.5e-18..2.4e-17 with
-//! F's LU); the expanded matrix must agree with the directly assembled one to the direct
+//! F's LU; 4.0e-18..1.5e-17 for each problem solved alone, whose one-column triangular solves
+//! are column axpys); the expanded matrix must agree with the directly assembled one to the direct
 //! far-field rules' accuracy (1e-11 of the largest coefficient; measured 3.7e-15 for the box,
 //! 1.7e-13 for the circle's arcs), and the solution with the whole LU's of the direct matrix
 //! within 1e-8 (measured 1.2e-10..2.0e-10: the condition number times the residual), the
@@ -127,7 +128,22 @@ fn check(mut c: Config, what: &str, mirrored: bool) {
             "{what}, rhs {c}: body potential differs by {rel:e}"
         );
     }
-    for (c, s) in sols.iter().enumerate() {
+    // Each problem also solved alone (one right-hand side takes other triangular solves).
+    let alone: Vec<_> = (0..3)
+        .map(|c| {
+            geo.bvp
+                .solve(&[&neu[c]], &[Some(&dir[c])])
+                .unwrap()
+                .pop()
+                .unwrap()
+        })
+        .collect();
+    for (c, s) in sols.iter().chain(&alone).enumerate() {
+        let (c, what) = if c < 3 {
+            (c, what.to_string())
+        } else {
+            (c - 3, format!("{what} (alone)"))
+        };
         let x: Vec<f64> = s
             .sigma
             .iter()
