@@ -752,7 +752,7 @@ impl FreeSurfaceBlock {
     /// Turn this block (of a grid with the same layout as `fs`) into the block of `fs` in place:
     /// the rows and columns of the nodes and sources that differ from its own are recomputed,
     /// with the same values, bit for bit, as [`FreeSurfaceBlock::new`]. The rows are kept apart
-    /// ([`MovedRows`]) while the same nodes move from update to update.
+    /// (`MovedRows`) while the same nodes move from update to update.
     pub fn update(&mut self, fs: &FreeSurfaceGrid) {
         let n = fs.len();
         let moved: Vec<usize> = (0..n)
