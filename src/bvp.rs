@@ -61,10 +61,11 @@ pub struct FreeSurfaceBlock {
     /// the products of every evaluation read half the entries. Kept with `gz` by
     /// [`FreeSurfaceBlock::new`] and [`FreeSurfaceBlock::update`].
     gz_mirror: Option<MirroredBlocks>,
-    /// The rows of the nodes that moved in the last update, kept apart from `g` and `gz` (whose
-    /// own rows of those nodes, and `gz_mirror`'s, are then stale): a moving node's row spans
+    /// The rows of the nodes that may move (`FixedPart::moving_set`: those that follow the
+    /// waterline, and any away from their place at rest), kept apart from `g` and `gz` (whose own
+    /// rows of those nodes, and `gz_mirror`'s, may then be stale): a moving node's row spans
     /// every column of the column-major matrices, so writing it there touches a cache line per
-    /// column, while here the rows of all moved nodes of one column are contiguous.
+    /// column, while here the rows of all of them of one column are contiguous.
     moved: Option<MovedRows>,
 }
 
@@ -419,6 +420,32 @@ fn column_of(a: MatRef<'_, Real>, c: usize) -> &[Real] {
         .as_slice()
 }
 
+/// Row `to` of every column `m` of `a` from row `from` of column `n - 1 - m` (`pairs` of
+/// (to, from); the rows `to` and `from` distinct sets): the rows of mirror images.
+fn copy_image_rows(a: &mut Mat<Real>, pairs: &[(usize, usize)]) {
+    if pairs.is_empty() {
+        return;
+    }
+    let n = a.ncols();
+    for m in 0..n {
+        let (low, high) = (m.min(n - 1 - m), m.max(n - 1 - m));
+        if low == high {
+            let col = a.col_as_slice_mut(m);
+            for &(to, from) in pairs {
+                col[to] = col[from];
+            }
+            continue;
+        }
+        // Column m from column n - 1 - m (both in one split of the matrix's storage).
+        let (lo, hi) = a.as_mut().split_at_col_mut(high);
+        let (lo, hi) = (column(lo, low), column(hi, 0));
+        let (col, image) = if m == low { (lo, hi) } else { (hi, lo) };
+        for &(to, from) in pairs {
+            col[to] = image[from];
+        }
+    }
+}
+
 /// True when `points[at(i)]` is exactly the mirror image under y -> -y of
 /// `points[at(len - 1 - i)]` for every `i < len` (a set laid out alike on both sides).
 fn laid_out_alike(points: &[Vec2], len: usize, at: impl Fn(usize) -> usize) -> bool {
@@ -751,8 +778,10 @@ impl FreeSurfaceBlock {
 
     /// Turn this block (of a grid with the same layout as `fs`) into the block of `fs` in place:
     /// the rows and columns of the nodes and sources that differ from its own are recomputed,
-    /// with the same values, bit for bit, as [`FreeSurfaceBlock::new`]. The rows are kept apart
-    /// (`MovedRows`) while the same nodes move from update to update.
+    /// with the same values, bit for bit, as [`FreeSurfaceBlock::new`]. The rows of the nodes
+    /// that may move (those that follow the waterline, and any away from their place at rest)
+    /// are kept apart (`MovedRows`), so which rows are kept (and with it the rounding of dphi/dz)
+    /// depends on the grid alone, not on the updates that led to it.
     pub fn update(&mut self, fs: &FreeSurfaceGrid) {
         let n = fs.len();
         let moved: Vec<usize> = (0..n)
@@ -766,28 +795,24 @@ impl FreeSurfaceBlock {
             self.nodes[k] = Vec2::new(fs.y[k], 0.0);
             self.sources[k] = Vec2::new(fs.y[k], fs.height[k]);
         }
-        // Another set of moving nodes: the rows kept apart go back into the matrices first.
-        if self.moved.as_ref().is_none_or(|r| r.idx != moved) {
+        // The rows kept apart: those of the nodes that may move (a new set goes through the
+        // matrices, whose other rows are current).
+        let target = FixedPart::moving_set(fs);
+        if self.moved.as_ref().map_or(&[][..], |r| &r.idx[..]) != &target[..] {
             self.flush_moved();
-            let mut pos = vec![usize::MAX; n];
-            for (p, &k) in moved.iter().enumerate() {
-                pos[k] = p;
-            }
-            self.moved = Some(MovedRows {
-                idx: moved.clone(),
-                pos,
-                g: Mat::zeros(moved.len(), n),
-                gz: Mat::zeros(moved.len(), n),
-            });
+            self.keep_rows(target);
         }
-        let rows = self.moved.as_mut().expect("rows kept apart");
+        let kept = |r: &Option<MovedRows>, k: usize| {
+            r.as_ref().map(|r| r.pos[k]).filter(|&p| p != usize::MAX)
+        };
         let nx: Vec<Real> = self.nodes.iter().map(|p| p.x).collect();
         let nz: Vec<Real> = self.nodes.iter().map(|p| p.y).collect();
         let (mut gx, mut gz) = (vec![0.0; n], vec![0.0; n]);
         // On a grid laid out exactly alike on both sides of y = 0 (nodes, sources and the moved
         // set), G and dG/dz at (node i, source m) equal those at (n - 1 - i, n - 1 - m) bit for
         // bit (the differences of coordinates only change sign): the moved nodes of the second
-        // half (`images`) take their rows and columns from their mirror images'.
+        // half (`images`) take their rows and columns from their mirror images'. The kept set
+        // is then laid out alike too: a node and its image are both kept apart or neither.
         let mirrored = laid_out_alike(&self.sources, n, |k| k)
             && moved
                 .iter()
@@ -798,42 +823,75 @@ impl FreeSurfaceBlock {
             (moved.clone(), Vec::new())
         };
         // Rows: G and dG/dz of each source at the moved nodes, the same values as from the
-        // nodes' side.
-        let mx: Vec<Real> = own.iter().map(|&k| self.nodes[k].x).collect();
-        let mz: Vec<Real> = own.iter().map(|&k| self.nodes[k].y).collect();
-        let nm = own.len();
-        let (mut mg, mut mgx, mut mgz) = (vec![0.0; nm], vec![0.0; nm], vec![0.0; nm]);
-        let own_pos: Vec<usize> = own.iter().map(|&k| rows.pos[k]).collect();
-        let image_pos: Vec<(usize, usize)> = images
+        // nodes' side; into the rows kept apart, or into the matrices (a node back at rest).
+        let (own_kept, own_whole): (Vec<usize>, Vec<usize>) =
+            own.iter().partition(|&&k| kept(&self.moved, k).is_some());
+        let own_pos: Vec<usize> = own_kept
             .iter()
-            .map(|&k| (rows.pos[k], rows.pos[n - 1 - k]))
+            .filter_map(|&k| kept(&self.moved, k))
             .collect();
+        let rows_of = |set: &[usize]| -> (Vec<Real>, Vec<Real>) {
+            (
+                set.iter().map(|&k| self.nodes[k].x).collect(),
+                set.iter().map(|&k| self.nodes[k].y).collect(),
+            )
+        };
+        let ((kx, kz), (wx, wz)) = (rows_of(&own_kept), rows_of(&own_whole));
+        let (mut mg, mut mgx, mut mgz) = (
+            vec![0.0; own.len()],
+            vec![0.0; own.len()],
+            vec![0.0; own.len()],
+        );
         for m in 0..n {
-            point_sources(self.sources[m], &mx, &mz, &mut mg, &mut mgx, &mut mgz);
-            let (gc, gzc) = (rows.g.col_as_slice_mut(m), rows.gz.col_as_slice_mut(m));
-            for (r, &p) in own_pos.iter().enumerate() {
-                gc[p] = mg[r];
-                gzc[p] = mgz[r];
+            if let Some(r) = self.moved.as_mut() {
+                let nk = own_kept.len();
+                point_sources(
+                    self.sources[m],
+                    &kx,
+                    &kz,
+                    &mut mg[..nk],
+                    &mut mgx[..nk],
+                    &mut mgz[..nk],
+                );
+                let (gc, gzc) = (r.g.col_as_slice_mut(m), r.gz.col_as_slice_mut(m));
+                for (i, &p) in own_pos.iter().enumerate() {
+                    gc[p] = mg[i];
+                    gzc[p] = mgz[i];
+                }
+            }
+            if !own_whole.is_empty() {
+                let nw = own_whole.len();
+                point_sources(
+                    self.sources[m],
+                    &wx,
+                    &wz,
+                    &mut mg[..nw],
+                    &mut mgx[..nw],
+                    &mut mgz[..nw],
+                );
+                let (gc, gzc) = (self.g.col_as_slice_mut(m), self.gz.col_as_slice_mut(m));
+                for (i, &k) in own_whole.iter().enumerate() {
+                    gc[k] = mg[i];
+                    gzc[k] = mgz[i];
+                }
             }
         }
-        for a in [&mut rows.g, &mut rows.gz] {
-            for m in 0..n {
-                let (low, high) = (m.min(n - 1 - m), m.max(n - 1 - m));
-                if low == high {
-                    let col = a.col_as_slice_mut(m);
-                    for &(p, pi) in &image_pos {
-                        col[p] = col[pi];
-                    }
-                    continue;
-                }
-                // Column m from column n - 1 - m (both in one split of the matrix's storage).
-                let (lo, hi) = a.as_mut().split_at_col_mut(high);
-                let (lo, hi) = (column(lo, low), column(hi, 0));
-                let (col, image) = if m == low { (lo, hi) } else { (hi, lo) };
-                for &(p, pi) in &image_pos {
-                    col[p] = image[pi];
-                }
+        // Image rows from their images' (each pair kept apart, or neither).
+        let (image_kept, image_whole): (Vec<usize>, Vec<usize>) = images
+            .iter()
+            .partition(|&&k| kept(&self.moved, k).is_some());
+        if let Some(r) = self.moved.as_mut() {
+            let image_pos: Vec<(usize, usize)> = image_kept
+                .iter()
+                .map(|&k| (r.pos[k], r.pos[n - 1 - k]))
+                .collect();
+            for a in [&mut r.g, &mut r.gz] {
+                copy_image_rows(a, &image_pos);
             }
+        }
+        let image_rows: Vec<(usize, usize)> = image_whole.iter().map(|&k| (k, n - 1 - k)).collect();
+        for a in [&mut self.g, &mut self.gz] {
+            copy_image_rows(a, &image_rows);
         }
         // Columns of the moved sources, and their entries on the rows kept apart.
         for &k in &own {
@@ -856,20 +914,38 @@ impl FreeSurfaceBlock {
                 a.col_as_slice_mut(k).copy_from_slice(&image);
             }
         }
-        for &k in &moved {
-            for (a, kept) in [(&self.g, &mut rows.g), (&self.gz, &mut rows.gz)] {
-                let (col, kc) = (a.col_as_slice(k), kept.col_as_slice_mut(k));
-                for (p, &i) in rows.idx.iter().enumerate() {
-                    kc[p] = col[i];
+        if let Some(rows) = self.moved.as_mut() {
+            for &k in &moved {
+                for (a, kept) in [(&self.g, &mut rows.g), (&self.gz, &mut rows.gz)] {
+                    let (col, kc) = (a.col_as_slice(k), kept.col_as_slice_mut(k));
+                    for (p, &i) in rows.idx.iter().enumerate() {
+                        kc[p] = col[i];
+                    }
                 }
             }
         }
         if mirrored {
-            self.split_gz(&own, false);
+            self.split_gz(&own, &own_whole);
         } else {
             self.gz_mirror = None;
         }
         self.refresh_fixed(fs);
+    }
+
+    /// Keep the rows `idx` (sorted) apart, read from `g` and `gz` (current on them).
+    fn keep_rows(&mut self, idx: Vec<usize>) {
+        debug_assert!(self.moved.is_none());
+        if idx.is_empty() {
+            return;
+        }
+        let n = self.g.ncols();
+        let mut pos = vec![usize::MAX; n];
+        for (p, &k) in idx.iter().enumerate() {
+            pos[k] = p;
+        }
+        let gather = |a: &Mat<Real>| Mat::<Real>::from_fn(idx.len(), n, |p, m| a[(idx[p], m)]);
+        let (g, gz) = (gather(&self.g), gather(&self.gz));
+        self.moved = Some(MovedRows { idx, pos, g, gz });
     }
 
     /// Write the rows kept apart back into `g` and `gz` (and `gz_mirror`'s rows of them).
@@ -895,7 +971,7 @@ impl FreeSurfaceBlock {
                 .collect::<std::collections::BTreeSet<_>>()
                 .into_iter()
                 .collect();
-            self.split_gz(&reps, true);
+            self.split_gz(&reps, &reps);
         }
     }
 
@@ -925,11 +1001,11 @@ impl FreeSurfaceBlock {
         }
     }
 
-    /// Recompute the rows (if `rows`) and columns `reps` (nodes of the first half) of the even
-    /// and odd blocks of `gz` ([`FreeSurfaceBlock::gz_mirror`]), all of them when there are none
-    /// yet; the grid laid out alike on both sides (an odd number of nodes has no split). The rows
-    /// of `gz` read must be current.
-    fn split_gz(&mut self, reps: &[usize], rows: bool) {
+    /// Recompute the columns `cols` and the rows `rows` (nodes of the first half) of the even and
+    /// odd blocks of `gz` ([`FreeSurfaceBlock::gz_mirror`]), all of them when there are none
+    /// yet; the grid laid out alike on both sides (an odd number of nodes has no split). The
+    /// columns and rows of `gz` read must be current.
+    fn split_gz(&mut self, cols: &[usize], rows: &[usize]) {
         let n = self.gz.nrows();
         if n < 2 || !n.is_multiple_of(2) {
             self.gz_mirror = None;
@@ -944,16 +1020,16 @@ impl FreeSurfaceBlock {
         };
         // Rows a column at a time (the matrices are column-major), then the columns.
         for (m, sign) in split.parts.iter_mut().zip([1.0, -1.0]) {
-            if rows {
+            if !rows.is_empty() {
                 for c in 0..h {
                     let (own, image) = (gz.col_as_slice(c), gz.col_as_slice(n - 1 - c));
                     let col = m.col_as_slice_mut(c);
-                    for &k in reps {
+                    for &k in rows {
                         col[k] = own[k] + sign * image[k];
                     }
                 }
             }
-            for &k in reps {
+            for &k in cols {
                 let (own, image) = (gz.col_as_slice(k), gz.col_as_slice(n - 1 - k));
                 let col = m.col_as_slice_mut(k);
                 for i in 0..h {
@@ -1061,8 +1137,9 @@ impl FreeSurfaceBlock {
             moved: None,
         };
         if laid_out_alike(&b.sources, n, |k| k) {
-            b.split_gz(&[], true);
+            b.split_gz(&[], &[]);
         }
+        b.keep_rows(FixedPart::moving_set(fs));
         b
     }
 
@@ -1072,6 +1149,9 @@ impl FreeSurfaceBlock {
         if self.fixed.as_ref().is_some_and(|f| f.key == moving) {
             return;
         }
+        // F and the far field are built from G whole: the rows kept apart go back first and are
+        // kept apart again after.
+        let kept = self.moved.as_ref().map(|r| r.idx.clone());
         self.flush_moved();
         self.fixed = FixedPart::new(
             &self.g,
@@ -1081,6 +1161,9 @@ impl FreeSurfaceBlock {
             self.core.as_ref(),
         )
         .map(Arc::new);
+        if let Some(idx) = kept {
+            self.keep_rows(idx);
+        }
     }
 }
 

@@ -276,11 +276,11 @@ fn updated_free_surface_block_is_the_new_block_bit_for_bit() {
     }
 }
 
-/// The rows of the nodes that move are kept apart from the block's matrices while the same nodes
-/// move, and written back when another set moves: through a sequence of updates whose moved sets
-/// change (both sides, one side, the other side, both alike again), the block equals the fresh
-/// one bit for bit and dphi/dz from the sources (by the blocks or whole, with the rows kept
-/// apart) equals the whole product.
+/// The rows of the nodes that may move are kept apart from the block's matrices, and written back
+/// when that set changes: through a sequence of updates whose moved and kept sets
+/// change (both sides, one side, the other side, a pair of lowered sources, both alike again),
+/// the block equals the fresh one bit for bit, dphi/dz from the sources (by the blocks or whole,
+/// with the rows kept apart) equals the whole product, and equals a fresh block's bit for bit.
 #[test]
 fn free_surface_block_through_changing_moved_sets() {
     use accpot::bvp::FreeSurfaceBlock;
@@ -333,6 +333,16 @@ fn free_surface_block_through_changing_moved_sets() {
             .collect();
         let scale = whole.iter().fold(0.0f64, |a, v| a.max(v.abs()));
         let by_block = b.dz_of_sources(&q);
+        // Which rows are kept apart depends on the grid alone: the same rounding as a fresh
+        // block's (a restored run repeats an uninterrupted one bit for bit).
+        let by_fresh = fresh.dz_of_sources(&q);
+        for i in 0..n {
+            assert_eq!(
+                by_block[i].to_bits(),
+                by_fresh[i].to_bits(),
+                "step {s}: dphi/dz at node {i} against a fresh block's"
+            );
+        }
         for i in 0..n {
             assert!(
                 (by_block[i] - whole[i]).abs() < 1e-13 * scale,
