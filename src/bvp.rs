@@ -420,6 +420,32 @@ fn column_of(a: MatRef<'_, Real>, c: usize) -> &[Real] {
         .as_slice()
 }
 
+/// G and dG/dz of the source at `y` at the points `at_points` (x and z), written to the entries
+/// `at` of the columns `g` and `gz` (`scratch` at least as long as the points).
+fn source_rows(
+    y: Vec2,
+    at_points: (&[Real], &[Real]),
+    at: &[usize],
+    g: &mut [Real],
+    gz: &mut [Real],
+    scratch: &mut [Vec<Real>; 3],
+) {
+    let k = at.len();
+    let [sg, sx, sz] = scratch;
+    point_sources(
+        y,
+        at_points.0,
+        at_points.1,
+        &mut sg[..k],
+        &mut sx[..k],
+        &mut sz[..k],
+    );
+    for (i, &p) in at.iter().enumerate() {
+        g[p] = sg[i];
+        gz[p] = sz[i];
+    }
+}
+
 /// Row `to` of every column `m` of `a` from row `from` of column `n - 1 - m` (`pairs` of
 /// (to, from); the rows `to` and `from` distinct sets): the rows of mirror images.
 fn copy_image_rows(a: &mut Mat<Real>, pairs: &[(usize, usize)]) {
@@ -837,43 +863,15 @@ impl FreeSurfaceBlock {
             )
         };
         let ((kx, kz), (wx, wz)) = (rows_of(&own_kept), rows_of(&own_whole));
-        let (mut mg, mut mgx, mut mgz) = (
-            vec![0.0; own.len()],
-            vec![0.0; own.len()],
-            vec![0.0; own.len()],
-        );
+        let mut scratch: [Vec<Real>; 3] = std::array::from_fn(|_| vec![0.0; own.len()]);
         for m in 0..n {
             if let Some(r) = self.moved.as_mut() {
-                let nk = own_kept.len();
-                point_sources(
-                    self.sources[m],
-                    &kx,
-                    &kz,
-                    &mut mg[..nk],
-                    &mut mgx[..nk],
-                    &mut mgz[..nk],
-                );
-                let (gc, gzc) = (r.g.col_as_slice_mut(m), r.gz.col_as_slice_mut(m));
-                for (i, &p) in own_pos.iter().enumerate() {
-                    gc[p] = mg[i];
-                    gzc[p] = mgz[i];
-                }
+                let (g, gz) = (r.g.col_as_slice_mut(m), r.gz.col_as_slice_mut(m));
+                source_rows(self.sources[m], (&kx, &kz), &own_pos, g, gz, &mut scratch);
             }
             if !own_whole.is_empty() {
-                let nw = own_whole.len();
-                point_sources(
-                    self.sources[m],
-                    &wx,
-                    &wz,
-                    &mut mg[..nw],
-                    &mut mgx[..nw],
-                    &mut mgz[..nw],
-                );
-                let (gc, gzc) = (self.g.col_as_slice_mut(m), self.gz.col_as_slice_mut(m));
-                for (i, &k) in own_whole.iter().enumerate() {
-                    gc[k] = mg[i];
-                    gzc[k] = mgz[i];
-                }
+                let (g, gz) = (self.g.col_as_slice_mut(m), self.gz.col_as_slice_mut(m));
+                source_rows(self.sources[m], (&wx, &wz), &own_whole, g, gz, &mut scratch);
             }
         }
         // Image rows from their images' (each pair kept apart, or neither).
