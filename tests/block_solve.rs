@@ -214,14 +214,30 @@ fn schur_solve_satisfies_the_whole_system_for_a_swaying_box() {
     check(c, "box in sway", false);
 }
 
-#[test]
-fn updated_free_surface_block_is_the_new_block_bit_for_bit() {
-    use accpot::bvp::FreeSurfaceBlock;
+/// dphi/dz from the sources `split` (by the block's products) against the whole product, to
+/// 1e-13 of its largest value.
+fn assert_dz_agrees(split: &[f64], whole: &[f64], what: &str) {
+    let scale = whole.iter().fold(0.0f64, |a, v| a.max(v.abs()));
+    for (i, (a, b)) in split.iter().zip(whole).enumerate() {
+        assert!(
+            (a - b).abs() < 1e-13 * scale,
+            "{what}: dphi/dz at node {i}: {a} against {b}"
+        );
+    }
+}
+
+/// The free-surface grid at rest of the circle with 80 panels and 15 nodes per wavelength.
+fn grid_at_rest() -> accpot::geometry::freesurface::FreeSurfaceGrid {
     let mut c = Config::default();
     c.mesh.body_panels = 80;
     c.mesh.fs_nodes_per_wavelength = 15.0;
-    let sim = Simulation::new(c).unwrap();
-    let rest = sim.free_surface().clone();
+    Simulation::new(c).unwrap().free_surface().clone()
+}
+
+#[test]
+fn updated_free_surface_block_is_the_new_block_bit_for_bit() {
+    use accpot::bvp::FreeSurfaceBlock;
+    let rest = grid_at_rest();
     let (l, r) = rest.rest_waterline;
     // The waterline points moved alike (heave: the moved nodes of one side take their rows and
     // columns from their mirror images) and differently (sway: all computed).
@@ -247,16 +263,7 @@ fn updated_free_surface_block_is_the_new_block_bit_for_bit() {
                 .collect()
         };
         let agree = |blk: &FreeSurfaceBlock, what: &str| {
-            let (split, whole) = (blk.dz_of_sources(&q), dz_whole(blk));
-            let scale = whole.iter().fold(0.0f64, |a, v| a.max(v.abs()));
-            for i in 0..n {
-                assert!(
-                    (split[i] - whole[i]).abs() < 1e-13 * scale,
-                    "{what}: dphi/dz at node {i}: {} against {}",
-                    split[i],
-                    whole[i]
-                );
-            }
+            assert_dz_agrees(&blk.dz_of_sources(&q), &dz_whole(blk), what);
         };
         agree(&b, "updated block");
         let mut back = b.clone();
@@ -284,11 +291,7 @@ fn updated_free_surface_block_is_the_new_block_bit_for_bit() {
 #[test]
 fn free_surface_block_through_changing_moved_sets() {
     use accpot::bvp::FreeSurfaceBlock;
-    let mut c = Config::default();
-    c.mesh.body_panels = 80;
-    c.mesh.fs_nodes_per_wavelength = 15.0;
-    let sim = Simulation::new(c).unwrap();
-    let rest = sim.free_surface().clone();
+    let rest = grid_at_rest();
     let (l, r) = rest.rest_waterline;
     let mut b = FreeSurfaceBlock::new(&rest);
     // (waterline shifts, the sources of a pair of far nodes lowered, laid out alike): the
@@ -331,7 +334,6 @@ fn free_surface_block_through_changing_moved_sets() {
         let whole: Vec<f64> = (0..n)
             .map(|i| (0..n).map(|m| fresh.gz(i, m) * q[m]).sum())
             .collect();
-        let scale = whole.iter().fold(0.0f64, |a, v| a.max(v.abs()));
         let by_block = b.dz_of_sources(&q);
         // Which rows are kept apart depends on the grid alone: the same rounding as a fresh
         // block's (a restored run repeats an uninterrupted one bit for bit).
@@ -343,13 +345,6 @@ fn free_surface_block_through_changing_moved_sets() {
                 "step {s}: dphi/dz at node {i} against a fresh block's"
             );
         }
-        for i in 0..n {
-            assert!(
-                (by_block[i] - whole[i]).abs() < 1e-13 * scale,
-                "step {s}: dphi/dz at node {i}: {} against {}",
-                by_block[i],
-                whole[i]
-            );
-        }
+        assert_dz_agrees(&by_block, &whole, &format!("step {s}"));
     }
 }
