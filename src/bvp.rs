@@ -111,7 +111,7 @@ pub struct FixedPart {
 }
 
 /// A mirror of indices that reverses consecutive runs (`runs`, (start, length) each) and maps
-/// the indices `fixed` to themselves, each with a sign: the fixed nodes of a grid laid out alike
+/// fixed indices to themselves, each with a sign (`by_sign`): the fixed nodes of a grid laid out alike
 /// on both sides of y = 0 (node `i` the image of `m - 1 - i`) and C (its own image); the body
 /// panels of a mirror-symmetric geometry (panel `i` the image of `nb - 1 - i`) and its changing
 /// nodes (`k` of `mv - 1 - k`); the functions of the multipole expansion, each its own image
@@ -123,23 +123,16 @@ pub struct FixedPart {
 #[derive(Debug, Clone)]
 struct Mirror {
     runs: Vec<(usize, usize)>,
-    /// Indices that are their own image, and whether with the sign -1.
-    fixed: Vec<(usize, bool)>,
-    /// The fixed indices of the sign 1, then those of the sign -1 (each in the order of
-    /// `fixed`).
+    /// The indices that are their own image: those of the sign 1, then those of the sign -1.
     by_sign: [Vec<usize>; 2],
 }
 
 impl Mirror {
-    /// The reversal of `runs` with the signed fixed indices `fixed`.
+    /// The reversal of `runs` with the fixed indices `fixed` (each with whether its sign is -1).
     fn new(runs: Vec<(usize, usize)>, fixed: Vec<(usize, bool)>) -> Self {
         let by_sign =
             [false, true].map(|odd| fixed.iter().filter(|f| f.1 == odd).map(|f| f.0).collect());
-        Self {
-            runs,
-            fixed,
-            by_sign,
-        }
+        Self { runs, by_sign }
     }
 
     /// The reversal of `runs`.
@@ -296,14 +289,13 @@ impl Mirror {
                 co += 1;
             }
         }
-        for &(k, f) in &cols.fixed {
-            if f {
-                self.gather(column_of(a, k), true, odd.col_as_slice_mut(co));
-                co += 1;
-            } else {
-                self.gather(column_of(a, k), false, even.col_as_slice_mut(ce));
-                ce += 1;
-            }
+        for &k in &cols.by_sign[0] {
+            self.gather(column_of(a, k), false, even.col_as_slice_mut(ce));
+            ce += 1;
+        }
+        for &k in &cols.by_sign[1] {
+            self.gather(column_of(a, k), true, odd.col_as_slice_mut(co));
+            co += 1;
         }
         [even, odd]
     }
@@ -2474,8 +2466,10 @@ mod tests {
                     v[i] = (2 * s + l - 1 - i, 1.0);
                 }
             }
-            for &(i, odd) in &m.fixed {
-                v[i] = (i, if odd { -1.0 } else { 1.0 });
+            for (list, sign) in m.by_sign.iter().zip([1.0, -1.0]) {
+                for &i in list {
+                    v[i] = (i, sign);
+                }
             }
             v
         };
