@@ -110,16 +110,16 @@ pub struct FixedPart {
     far: Option<FarField>,
 }
 
-/// A mirror of indices that reverses consecutive runs (`runs`, (start, length) each) and maps
-/// fixed indices to themselves, each with a sign (`by_sign`): the fixed nodes of a grid laid out alike
-/// on both sides of y = 0 (node `i` the image of `m - 1 - i`) and C (its own image); the body
-/// panels of a mirror-symmetric geometry (panel `i` the image of `nb - 1 - i`) and its changing
-/// nodes (`k` of `mv - 1 - k`); the functions of the multipole expansion, each its own image
-/// with its parity ([`Expansion::mirror_sign`]). With `image` that map, a vector is `x = s + a`,
-/// `s` even (`s[image[i]] = s[i]`, zero on the fixed indices of sign -1) and `a` odd
-/// (`a[image[i]] = -a[i]`, zero on those of sign 1), each given by its values on the
-/// representatives: the first halves of the runs (the middle of an odd run is its own image and
-/// belongs to the even part alone), then the fixed indices of its sign.
+/// A mirror of indices that reverses consecutive runs (`runs`, (start, length) each) and maps fixed
+/// indices to themselves, each with a sign (`by_sign`): the fixed nodes of a grid laid out alike on
+/// both sides of y = 0 (node `i` the image of `m - 1 - i`) and C (its own image); the body panels
+/// of a mirror-symmetric geometry (panel `i` the image of `nb - 1 - i`) and its changing nodes (`k`
+/// of `mv - 1 - k`); the functions of the multipole expansion, each its own image with its parity
+/// ([`Expansion::mirror_sign`]). With `image` that map, a vector is `x = s + a`, `s` even
+/// (`s[image[i]] = s[i]`, zero on the fixed indices of sign -1) and `a` odd (`a[image[i]] = -a[i]`,
+/// zero on those of sign 1), each given by its values on the representatives: the first halves of
+/// the runs (the middle of an odd run is its own image and belongs to the even part alone), then
+/// the fixed indices of its sign.
 #[derive(Debug, Clone)]
 struct Mirror {
     runs: Vec<(usize, usize)>,
