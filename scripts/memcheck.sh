@@ -7,8 +7,13 @@
 set -euo pipefail
 cd "$(dirname "$0")/.."
 
+# valgrind from Debian's packages when missing and the machine lets us install it.
+if ! command -v valgrind >/dev/null && command -v apt-get >/dev/null && [ "$(id -u)" = 0 ]; then
+    echo "memcheck.sh: installing valgrind (apt-get)"
+    apt-get update -qq && DEBIAN_FRONTEND=noninteractive apt-get install -y -qq valgrind >/dev/null
+fi
 command -v valgrind >/dev/null || {
-    echo "memcheck.sh: valgrind is not installed (Debian/Ubuntu: apt-get install valgrind)" >&2
+    echo "memcheck.sh: valgrind is not installed and could not be (Debian/Ubuntu: apt-get install valgrind)" >&2
     exit 2
 }
 export ACCPOT_FUZZ_SEQUENCES="${ACCPOT_FUZZ_SEQUENCES:-40}"
