@@ -1309,6 +1309,9 @@ enum Coupling {
         z: Mat<Real>,
         /// Z for the products of the solves (by its blocks for a mirrored changing system).
         z_op: Operator,
+        /// The row of C of W: C of every solution, whose fixed strengths may then wait
+        /// ([`Deferred`]).
+        c_row: Vec<Real>,
     },
 }
 
@@ -1323,7 +1326,7 @@ impl Coupling {
     ) {
         match self {
             Coupling::Dense(w) => product_into(y, Accum::Add, w.as_ref(), x, -1.0),
-            Coupling::Expanded { z, z_op } => {
+            Coupling::Expanded { z, z_op, .. } => {
                 let far = fixed.far_field();
                 let k = x.ncols();
                 let xz = Mat::<Real>::from_fn(z.ncols(), k, |j, c| {
@@ -1558,6 +1561,44 @@ impl Assembly {
     }
 }
 
+/// The solution of one problem whose strengths of the fixed free-surface sources lack their
+/// part from the changing unknowns, `-W x_c` ([`Bvp::solve_deferred`]): its potential on the
+/// body, its body strengths, the strengths of the changing nodes and C are those of the
+/// solution. A linear combination of deferred solutions of one system is completed at once by
+/// [`Bvp::complete`] (one product with W for the combination instead of one per problem).
+#[derive(Debug, Clone, PartialEq)]
+pub struct Deferred {
+    sol: Solution,
+    /// False where the system does not defer (the solution is complete).
+    pending: bool,
+}
+
+impl Deferred {
+    /// Potential at the body panel midpoints.
+    pub fn body(&self) -> &[Real] {
+        &self.sol.body
+    }
+
+    /// The potential at the body panel midpoints, to correct (the completion leaves it alone).
+    pub fn body_mut(&mut self) -> &mut [Real] {
+        &mut self.sol.body
+    }
+
+    /// Whether its fixed strengths still wait (false where the system does not defer).
+    pub fn pending(&self) -> bool {
+        self.pending
+    }
+
+    /// `self += a other` (both of the same system).
+    pub fn add_scaled(&mut self, a: Real, other: &Deferred) {
+        debug_assert_eq!(
+            self.pending, other.pending,
+            "deferred solutions of one system"
+        );
+        self.sol.add_scaled(a, &other.sol);
+    }
+}
+
 /// The solution of one problem.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Solution {
@@ -1638,7 +1679,7 @@ impl Bvp {
                             p,
                             runs.map(|r| (Mirror::of_terms(0), Mirror::of_runs(r.clone()))),
                         );
-                        (Coupling::Expanded { z, z_op }, Some(p))
+                        (Coupling::Expanded { z, z_op, c_row: wc }, Some(p))
                     }
                     (_, a_fc) => {
                         let w = match a_fc {
@@ -2153,7 +2194,87 @@ impl Bvp {
         neumann: &[&[Real]],
         dirichlet: &[Option<&[Real]>],
     ) -> Result<Vec<Solution>> {
+        Ok(self.solve_columns(neumann, dirichlet, neumann.len())?.0)
+    }
+
+    /// As [`Bvp::solve`], each solution [`Deferred`]: its fixed free-surface strengths are
+    /// completed later, for a linear combination of such solutions at once, by
+    /// [`Bvp::complete`].
+    pub fn solve_deferred(
+        &self,
+        neumann: &[&[Real]],
+        dirichlet: &[Option<&[Real]>],
+    ) -> Result<Vec<Deferred>> {
+        Ok(self.solve_columns(neumann, dirichlet, 0)?.1)
+    }
+
+    /// As [`Bvp::solve`], the first `complete` problems solved completely and the others
+    /// [`Deferred`].
+    pub fn solve_partly_deferred(
+        &self,
+        neumann: &[&[Real]],
+        dirichlet: &[Option<&[Real]>],
+        complete: usize,
+    ) -> Result<(Vec<Solution>, Vec<Deferred>)> {
+        self.solve_columns(neumann, dirichlet, complete.min(neumann.len()))
+    }
+
+    /// Whether the fixed strengths of a solution can wait: with the far field, the potential
+    /// on the body and C do not need them.
+    fn defers(&self) -> bool {
+        matches!(
+            (&self.factors, &self.body_phi),
+            (
+                Factors::Schur {
+                    w: Coupling::Expanded { .. },
+                    ..
+                },
+                BodyPhi::Split { .. }
+            )
+        )
+    }
+
+    /// The solution of a [`Deferred`] one (of this system, or a linear combination of them):
+    /// its fixed strengths `y - W x_c` from the changing strengths `x_c` (the arithmetic of
+    /// [`Bvp::solve`] for one problem).
+    pub fn complete(&self, d: Deferred) -> Solution {
+        let mut sol = d.sol;
+        if !d.pending {
+            return sol;
+        }
+        let Factors::Schur { fixed, w, .. } = &self.factors else {
+            unreachable!("only a partitioned system defers");
+        };
+        let nb = self.nb;
+        let (mv, fx) = (&fixed.moving, &fixed.fixed);
+        let xc = Mat::<Real>::from_fn(nb + mv.len(), 1, |i, _| {
+            if i < nb {
+                sol.sigma[i]
+            } else {
+                sol.sources[mv[i - nb]]
+            }
+        });
+        let mut y = Mat::<Real>::from_fn(fx.len() + 1, 1, |k, _| {
+            fx.get(k).map_or(0.0, |&i| sol.sources[i])
+        });
+        w.sub_times(fixed, nb, xc.as_ref(), y.as_mut());
+        for (k, &i) in fx.iter().enumerate() {
+            sol.sources[i] = y[(k, 0)];
+        }
+        sol
+    }
+
+    /// The solves: the columns from `complete` on are left [`Deferred`] where the system
+    /// allows.
+    fn solve_columns(
+        &self,
+        neumann: &[&[Real]],
+        dirichlet: &[Option<&[Real]>],
+        complete: usize,
+    ) -> Result<(Vec<Solution>, Vec<Deferred>)> {
         let ncol = neumann.len();
+        let defers = self.defers();
+        let ready = if defers { complete } else { ncol };
         let (nb, nf) = (self.nb, self.nf);
         let n = nb + nf + self.nc;
         // The strengths and C in the order of the unknowns (sigma, q, C).
@@ -2211,7 +2332,33 @@ impl Bvp {
                     p.times_into(rc.as_ref(), f.as_mut(), Accum::Add, -1.0);
                     far_v = Some(f);
                 }
-                w.sub_times(fixed, nb, rc.as_ref(), y.as_mut());
+                // C from the row of C of W for every column when any may wait, so that a
+                // deferred solution completed is the solution.
+                let c_of = |y: &Mat<Real>, c: usize| match w {
+                    Coupling::Expanded { c_row, .. } if defers => Some(
+                        y[(fx.len(), c)]
+                            - c_row
+                                .iter()
+                                .zip(rc.col_as_slice(c))
+                                .map(|(a, x)| a * x)
+                                .sum::<Real>(),
+                    ),
+                    _ => None,
+                };
+                let constants: Vec<Option<Real>> = (0..ncol).map(|c| c_of(&y, c)).collect();
+                if ready > 0 {
+                    w.sub_times(
+                        fixed,
+                        nb,
+                        rc.get(.., 0..ready),
+                        y.as_mut().get_mut(.., 0..ready),
+                    );
+                }
+                for (c, v) in constants.iter().enumerate() {
+                    if let Some(v) = v {
+                        y[(fx.len(), c)] = *v;
+                    }
+                }
                 for c in 0..ncol {
                     let (xc, rcc, yc) =
                         (x.col_as_slice_mut(c), rc.col_as_slice(c), y.col_as_slice(c));
@@ -2278,7 +2425,15 @@ impl Bvp {
                 constant,
             });
         }
-        Ok(out)
+        let later = out
+            .split_off(complete)
+            .into_iter()
+            .map(|sol| Deferred {
+                sol,
+                pending: defers,
+            })
+            .collect();
+        Ok((out, later))
     }
 
     /// dphi/dz at the free-surface nodes of several solutions, in one product per block.

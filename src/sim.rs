@@ -26,7 +26,7 @@
 //! the new time and one factorisation per step.
 
 use crate::body::{BodyFlow, Kinematics, modes, phi_neumann};
-use crate::bvp::{Bvp, FreeSurfaceBlock, Solution};
+use crate::bvp::{Bvp, Deferred, FreeSurfaceBlock};
 use crate::config::{Config, Dof, Formulation, MotionMode, PROBES, Waterline};
 use crate::error::{Error, ErrorKind, Result};
 use crate::forces::{ForceWeights, impulse_memory_force, impulsive_added_mass};
@@ -201,8 +201,9 @@ pub struct Geometry {
     /// Influences among the free-surface nodes.
     pub block: Arc<FreeSurfaceBlock>,
     /// The unit-acceleration potentials psi_1..3 (eq. 25): they depend on the geometry alone,
-    /// so they are solved once per geometry.
-    pub psi: [Solution; 3],
+    /// so they are solved once per geometry. Their fixed free-surface strengths are completed
+    /// only within phi_t, the combination `phi_t^M + sum_j a_j psi_j` ([`Deferred`]).
+    pub psi: [Deferred; 3],
     /// M* from psi (eq. 27) at the fluid density of the configuration.
     pub added_mass: [[Real; 3]; 3],
 }
@@ -737,7 +738,7 @@ impl Simulation {
         geo: &Geometry,
         kin: &Kinematics,
         flow: &BodyFlow,
-        memory: &Solution,
+        memory: &[Real],
     ) -> Result<[Real; 3]> {
         let mut acc = kin.acceleration3();
         let free: Vec<usize> = (0..3)
@@ -774,7 +775,7 @@ impl Simulation {
                 let v2: Vec<Real> = (0..w.len())
                     .map(|i| 0.5 * flow.gradient(w, i).norm_squared())
                     .collect();
-                let f_tm = geo.weights.integrate(rho, w, &memory.body);
+                let f_tm = geo.weights.integrate(rho, w, memory);
                 let f_v = geo.weights.integrate(rho, w, &v2);
                 [0, 1, 2].map(|i| f_tm[i] + f_v[i])
             } else {
@@ -1179,16 +1180,16 @@ impl Simulation {
         let md: Vec<[Real; 3]> = wetted.panels.iter().map(|p| modes(p, kin.origin)).collect();
         let mode_cols: [Vec<Real>; 3] = std::array::from_fn(|i| md.iter().map(|m| m[i]).collect());
         let mut sols = bvp
-            .solve(
+            .solve_deferred(
                 &[&mode_cols[0], &mode_cols[1], &mode_cols[2]],
                 &[None, None, None],
             )?
             .into_iter();
-        let psi: [Solution; 3] = std::array::from_fn(|_| sols.next().expect("three solutions"));
+        let psi: [Deferred; 3] = std::array::from_fn(|_| sols.next().expect("three solutions"));
         let bodies = [
-            psi[0].body.clone(),
-            psi[1].body.clone(),
-            psi[2].body.clone(),
+            psi[0].body().to_vec(),
+            psi[1].body().to_vec(),
+            psi[2].body().to_vec(),
         ];
         let added_mass =
             impulsive_added_mass(&weights, &wetted, self.config.fluid.density, &bodies);
@@ -1239,12 +1240,12 @@ impl Simulation {
             (sol, phi_z, None)
         } else {
             let zero = vec![0.0; w.len()];
-            let mut two = geo
-                .bvp
-                .solve(&[&b, &zero], &[Some(phi_fs), Some(&dir_t)])?
-                .into_iter();
-            let sol = two.next().expect("two solutions");
-            (sol, Vec::new(), two.next())
+            // phi_t^M's part is only ever needed within phi_t: its fixed strengths wait for
+            // the combination.
+            let (mut sol, mut mem) =
+                geo.bvp
+                    .solve_partly_deferred(&[&b, &zero], &[Some(phi_fs), Some(&dir_t)], 1)?;
+            (sol.pop().expect("two solutions"), Vec::new(), mem.pop())
         };
         let t1 = Instant::now();
         let flow = BodyFlow::new(w, sol.body.clone(), b);
@@ -1260,29 +1261,35 @@ impl Simulation {
         let mut mem = match mem_fs {
             None => geo
                 .bvp
-                .solve(&[&bm], &[Some(&dir_t)])?
+                .solve_deferred(&[&bm], &[Some(&dir_t)])?
                 .pop()
                 .expect("one solution"),
             Some(mut m) => {
-                let v = geo.bvp.solve(&[&bm], &[None])?.pop().expect("one solution");
+                let v = geo
+                    .bvp
+                    .solve_deferred(&[&bm], &[None])?
+                    .pop()
+                    .expect("one solution");
                 m.add_scaled(1.0, &v);
                 m
             }
         };
         if kang {
             let conv = formulations::kang_body_convection(w, kin, &flow);
-            for (x, c) in mem.body.iter_mut().zip(&conv) {
+            for (x, c) in mem.body_mut().iter_mut().zip(&conv) {
                 *x -= c;
             }
         }
-        let acc = self.accelerations(geo, kin, &flow, &mem)?;
+        let acc = self.accelerations(geo, kin, &flow, mem.body())?;
         // phi_t = phi_t^M + sum_j a_j psi_j: its strengths (and values on the body) combined, so
-        // that dphi_t/dz on the free surface is one product with them.
-        let mut memory = mem.body.clone();
+        // that dphi_t/dz on the free surface is one product with them, and the fixed strengths
+        // of the combination completed at once.
+        let mut memory = mem.body().to_vec();
         let mut tot = mem;
         for j in 0..3 {
             tot.add_scaled(acc[j], &geo.psi[j]);
         }
+        let tot = geo.bvp.complete(tot);
         // dphi/dz and dphi_t/dz in one product (two columns cost no more than one). The
         // product is counted with the velocity potential's solves: a step without phi_t would
         // need it for dphi/dz alone.
@@ -1321,7 +1328,7 @@ impl Simulation {
             // Only the body pressure is differenced; the free surface keeps the solved phi_t.
             memory = bd.clone();
             for j in 0..3 {
-                for (x, y) in memory.iter_mut().zip(&geo.psi[j].body) {
+                for (x, y) in memory.iter_mut().zip(geo.psi[j].body()) {
                     *x -= acc[j] * y;
                 }
             }

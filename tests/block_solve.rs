@@ -14,6 +14,9 @@
 //! potential on the body (the fixed sources' part also from the expansion) with the direct
 //! problem's within 1e-8 (measured 1.3e-14..7.1e-12; 1.2e-14..7.7e-12 with F's LU). The plain
 //! relative residual |Ax - b| / |b| is 1.1e-14..2.0e-11 (2.1e-14..7.0e-11 with F's LU).
+//! Solutions whose fixed strengths wait (`Bvp::solve_deferred`, the parts of phi_t) complete
+//! to the solution bit for bit, and a combination completed at once to the combination of the
+//! solutions within 1e-14 (measured 2.0e-16..2.2e-16).
 
 use accpot::bvp::Bvp;
 use accpot::config::{Config, Dof, MotionMode, SectionShape};
@@ -138,6 +141,21 @@ fn check(mut c: Config, what: &str, mirrored: bool) {
                 .unwrap()
         })
         .collect();
+    check_deferred(&geo.bvp, &neu, &dir, &alone, &sols, what);
+    // Without the fixed part nothing waits: a deferred solution is the solution.
+    let direct_bvp = Bvp::new(&geo.wetted, &geo.fs, &whole).unwrap();
+    let d = direct_bvp
+        .solve_deferred(&[&neu[2]], &[Some(&dir[2])])
+        .unwrap()
+        .pop()
+        .unwrap();
+    let s = direct_bvp
+        .solve(&[&neu[2]], &[Some(&dir[2])])
+        .unwrap()
+        .pop()
+        .unwrap();
+    assert!(!d.pending(), "{what}: a direct system deferred");
+    assert_eq!(direct_bvp.complete(d), s, "{what}: direct system deferred");
     for (c, s) in sols.iter().chain(&alone).enumerate() {
         let (c, what) = if c < 3 {
             (c, what.to_string())
@@ -190,6 +208,93 @@ fn check(mut c: Config, what: &str, mirrored: bool) {
         assert!(
             rel_x < 1e-8,
             "{what}, rhs {c}: differs from the whole LU by {rel_x:e}"
+        );
+    }
+}
+
+/// Solutions whose fixed strengths wait ([`Bvp::solve_deferred`]): completed alone, each is
+/// the solution bit for bit (the same arithmetic), its body potential, body strengths and C
+/// already before; a linear combination completed at once is the combination of the solutions
+/// to round-off; solved with complete problems, the problems solved together to round-off (the
+/// products with W of one column or of several).
+fn check_deferred(
+    bvp: &Bvp,
+    neu: &[Vec<f64>],
+    dir: &[Vec<f64>],
+    alone: &[accpot::bvp::Solution],
+    together: &[accpot::bvp::Solution],
+    what: &str,
+) {
+    let d: Vec<_> = (0..3)
+        .map(|c| {
+            bvp.solve_deferred(&[&neu[c]], &[Some(&dir[c])])
+                .unwrap()
+                .pop()
+                .unwrap()
+        })
+        .collect();
+    for c in 0..3 {
+        assert_eq!(d[c].body(), &alone[c].body[..], "{what}, rhs {c}: body");
+        let s = bvp.complete(d[c].clone());
+        assert_eq!(s, alone[c], "{what}, rhs {c}: deferred and completed");
+    }
+    assert!(
+        d.iter().all(|d| d.pending()),
+        "{what}: the fixed strengths did not wait"
+    );
+    let a = [1.0, 0.7, -1.3];
+    let mut comb = d[0].clone();
+    for c in 1..3 {
+        comb.add_scaled(a[c], &d[c]);
+    }
+    let comb = bvp.complete(comb);
+    let mut want = alone[0].clone();
+    for c in 1..3 {
+        want.add_scaled(a[c], &alone[c]);
+    }
+    let flat = |s: &accpot::bvp::Solution| -> Vec<f64> {
+        s.body
+            .iter()
+            .chain(&s.sigma)
+            .chain(&s.sources)
+            .chain(std::iter::once(&s.constant))
+            .copied()
+            .collect()
+    };
+    let scale: f64 = (0..3).map(|c| a[c].abs() * norm(&flat(&alone[c]))).sum();
+    let diff: Vec<f64> = flat(&comb)
+        .iter()
+        .zip(flat(&want))
+        .map(|(x, y)| x - y)
+        .collect();
+    let rel = norm(&diff) / scale;
+    println!("{what}: a combination of deferred solutions completed at once, {rel:.1e}");
+    assert!(
+        rel < 1e-14,
+        "{what}: deferred combination differs by {rel:e}"
+    );
+    let (first, rest) = bvp
+        .solve_partly_deferred(
+            &[&neu[0], &neu[1], &neu[2]],
+            &[Some(&dir[0]), Some(&dir[1]), Some(&dir[2])],
+            1,
+        )
+        .unwrap();
+    assert_eq!((first.len(), rest.len()), (1, 2));
+    for (c, s) in std::iter::once(first[0].clone())
+        .chain(rest.into_iter().map(|d| bvp.complete(d)))
+        .enumerate()
+    {
+        let diff: Vec<f64> = flat(&s)
+            .iter()
+            .zip(flat(&together[c]))
+            .map(|(x, y)| x - y)
+            .collect();
+        let rel = norm(&diff) / norm(&flat(&together[c]));
+        println!("{what}, rhs {c}: partly deferred against the solve together {rel:.1e}");
+        assert!(
+            rel < 1e-14,
+            "{what}, rhs {c}: partly deferred differs by {rel:e}"
         );
     }
 }
