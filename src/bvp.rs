@@ -1561,41 +1561,59 @@ impl Assembly {
     }
 }
 
-/// The solution of one problem whose strengths of the fixed free-surface sources lack their
-/// part from the changing unknowns, `-W x_c` ([`Bvp::solve_deferred`]): its potential on the
-/// body, its body strengths, the strengths of the changing nodes and C are those of the
-/// solution. A linear combination of deferred solutions of one system is completed at once by
-/// [`Bvp::complete`] (one product with W for the combination instead of one per problem).
+/// A solution whose strengths of the fixed free-surface sources lack their part from the
+/// changing unknowns, `-W x_c`, and whose potential on the body is not formed
+/// ([`Bvp::solve_deferred`]): its body strengths, the strengths of the changing nodes and C are
+/// those of the solution. Everything in it is linear in the problem's data, so a linear
+/// combination of deferred solutions of one system gives, at once, the fixed strengths
+/// ([`Bvp::completed_sources`]: one product with W for the combination instead of one per
+/// problem) and the potential on the body ([`Bvp::body_of`]) of the combination.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Deferred {
-    sol: Solution,
-    /// False where the system does not defer (the solution is complete).
-    pending: bool,
+    sigma: Vec<Real>,
+    /// The free-surface strengths; of the fixed nodes `y = F^-1 r_f` while pending.
+    sources: Vec<Real>,
+    constant: Real,
+    part: Part,
+}
+
+/// What a [`Deferred`] solution holds besides its strengths.
+#[derive(Debug, Clone, PartialEq)]
+enum Part {
+    /// The fixed strengths wait; `Psi_s^T y`, the fixed sources' coefficients of the expansion
+    /// before their coupling to the changing unknowns, for the potential on the body.
+    Pending(Vec<Real>),
+    /// A system that does not defer: the solution is complete, with its potential on the body.
+    Complete(Vec<Real>),
 }
 
 impl Deferred {
-    /// Potential at the body panel midpoints.
-    pub fn body(&self) -> &[Real] {
-        &self.sol.body
-    }
-
-    /// The potential at the body panel midpoints, to correct (the completion leaves it alone).
-    pub fn body_mut(&mut self) -> &mut [Real] {
-        &mut self.sol.body
-    }
-
     /// Whether its fixed strengths still wait (false where the system does not defer).
     pub fn pending(&self) -> bool {
-        self.pending
+        matches!(self.part, Part::Pending(_))
+    }
+
+    /// Body source strengths sigma_j.
+    pub fn sigma(&self) -> &[Real] {
+        &self.sigma
     }
 
     /// `self += a other` (both of the same system).
     pub fn add_scaled(&mut self, a: Real, other: &Deferred) {
-        debug_assert_eq!(
-            self.pending, other.pending,
-            "deferred solutions of one system"
-        );
-        self.sol.add_scaled(a, &other.sol);
+        let axpy = |x: &mut [Real], y: &[Real]| {
+            for (x, y) in x.iter_mut().zip(y) {
+                *x += a * y;
+            }
+        };
+        axpy(&mut self.sigma, &other.sigma);
+        axpy(&mut self.sources, &other.sources);
+        self.constant += a * other.constant;
+        match (&mut self.part, &other.part) {
+            (Part::Pending(x), Part::Pending(y)) | (Part::Complete(x), Part::Complete(y)) => {
+                axpy(x, y)
+            }
+            _ => unreachable!("deferred solutions of one system"),
+        }
     }
 }
 
@@ -2234,36 +2252,6 @@ impl Bvp {
         )
     }
 
-    /// The solution of a [`Deferred`] one (of this system, or a linear combination of them):
-    /// its fixed strengths `y - W x_c` from the changing strengths `x_c` (the arithmetic of
-    /// [`Bvp::solve`] for one problem).
-    pub fn complete(&self, d: Deferred) -> Solution {
-        let mut sol = d.sol;
-        if !d.pending {
-            return sol;
-        }
-        let Factors::Schur { fixed, w, .. } = &self.factors else {
-            unreachable!("only a partitioned system defers");
-        };
-        let nb = self.nb;
-        let (mv, fx) = (&fixed.moving, &fixed.fixed);
-        let xc = Mat::<Real>::from_fn(nb + mv.len(), 1, |i, _| {
-            if i < nb {
-                sol.sigma[i]
-            } else {
-                sol.sources[mv[i - nb]]
-            }
-        });
-        let mut y = Mat::<Real>::from_fn(fx.len() + 1, 1, |k, _| {
-            fx.get(k).map_or(0.0, |&i| sol.sources[i])
-        });
-        w.sub_times(fixed, nb, xc.as_ref(), y.as_mut());
-        for (k, &i) in fx.iter().enumerate() {
-            sol.sources[i] = y[(k, 0)];
-        }
-        sol
-    }
-
     /// The solves: the columns from `complete` on are left [`Deferred`] where the system
     /// allows.
     fn solve_columns(
@@ -2280,6 +2268,7 @@ impl Bvp {
         // The strengths and C in the order of the unknowns (sigma, q, C).
         let mut x = Mat::<Real>::zeros(n, ncol);
         let mut far_v: Option<Mat<Real>> = None;
+        let mut coeffs: Vec<Vec<Real>> = Vec::new();
         match &self.factors {
             Factors::Whole(lu) => {
                 for (c, col) in neumann.iter().enumerate() {
@@ -2329,7 +2318,16 @@ impl Bvp {
                 // Psi_s^T q_f = Psi_s^T y - P x_c, for the fixed sources' potential on the body.
                 if let Some(p) = p {
                     let mut f = v.unwrap_or_else(|| Mat::<Real>::zeros(Expansion::TERMS, ncol));
-                    p.times_into(rc.as_ref(), f.as_mut(), Accum::Add, -1.0);
+                    // The deferred columns keep Psi_s^T y for their potential on the body.
+                    coeffs = (ready..ncol).map(|c| f.col_as_slice(c).to_vec()).collect();
+                    if ready > 0 {
+                        p.times_into(
+                            rc.get(.., 0..ready),
+                            f.as_mut().get_mut(.., 0..ready),
+                            Accum::Add,
+                            -1.0,
+                        );
+                    }
                     far_v = Some(f);
                 }
                 // C from the row of C of W for every column when any may wait, so that a
@@ -2373,7 +2371,64 @@ impl Bvp {
                 }
             }
         }
-        let mut phi = Mat::<Real>::zeros(nb, ncol);
+        let phi = self.body_potential(
+            x.get(.., 0..ready),
+            far_v.as_ref().map(|f| f.get(.., 0..ready)),
+        );
+        let mut out = Vec::with_capacity(ready);
+        let mut later = Vec::with_capacity(ncol - ready);
+        for c in 0..ncol {
+            let constant = if self.nc == 1 { x[(n - 1, c)] } else { 0.0 };
+            let body: Vec<Real> = if c < ready {
+                (0..nb).map(|i| phi[(i, c)] + constant).collect()
+            } else {
+                Vec::new()
+            };
+            let sigma: Vec<Real> = x.col_as_slice(c)[..nb].to_vec();
+            let sources: Vec<Real> = x.col_as_slice(c)[nb..nb + nf].to_vec();
+            if body
+                .iter()
+                .chain(&sigma)
+                .chain(&sources)
+                .any(|v| !v.is_finite())
+            {
+                return Err(Error::numerical(
+                    "the boundary-value problem has no finite solution (singular influence matrix): check the geometry and the mesh parameters",
+                ));
+            }
+            if c < complete {
+                out.push(Solution {
+                    body,
+                    sigma,
+                    sources,
+                    constant,
+                });
+            } else {
+                let part = if c < ready {
+                    Part::Complete(body)
+                } else {
+                    Part::Pending(std::mem::take(&mut coeffs[c - ready]))
+                };
+                later.push(Deferred {
+                    sigma,
+                    sources,
+                    constant,
+                    part,
+                });
+            }
+        }
+        Ok((out, later))
+    }
+
+    /// phi on the body, without C, of the solutions with the strengths `x` (in the order of the
+    /// unknowns, one column each) and, with the far field, the fixed sources' coefficients of
+    /// the expansion `f = Psi_s^T q_f` (terms x columns).
+    fn body_potential(&self, x: MatRef<'_, Real>, f: Option<MatRef<'_, Real>>) -> Mat<Real> {
+        let (nb, nf, k) = (self.nb, self.nf, x.ncols());
+        let mut phi = Mat::<Real>::zeros(nb, k);
+        if k == 0 {
+            return phi;
+        }
         match &self.body_phi {
             BodyPhi::Dense(d) => product_into(
                 phi.as_mut(),
@@ -2388,7 +2443,7 @@ impl Bvp {
                 inner,
             } => {
                 let mv = &fixed.moving;
-                let sc = Mat::<Real>::from_fn(nb + mv.len(), ncol, |i, c| {
+                let sc = Mat::<Real>::from_fn(nb + mv.len(), k, |i, c| {
                     if i < nb {
                         x[(i, c)]
                     } else {
@@ -2396,44 +2451,105 @@ impl Bvp {
                     }
                 });
                 direct.times_into(sc.as_ref(), phi.as_mut(), Accum::Replace, 1.0);
-                let v = far_v
-                    .as_ref()
-                    .expect("the far field's solve gives the fixed sources' coefficients");
-                inner.times_into(v.as_ref(), phi.as_mut(), Accum::Add, 1.0);
+                let v = f.expect("the far field's solve gives the fixed sources' coefficients");
+                inner.times_into(v, phi.as_mut(), Accum::Add, 1.0);
             }
         }
-        let mut out = Vec::with_capacity(ncol);
-        for c in 0..ncol {
-            let constant = if self.nc == 1 { x[(n - 1, c)] } else { 0.0 };
-            let body: Vec<Real> = (0..nb).map(|i| phi[(i, c)] + constant).collect();
-            let sigma: Vec<Real> = x.col_as_slice(c)[..nb].to_vec();
-            let sources: Vec<Real> = x.col_as_slice(c)[nb..nb + nf].to_vec();
-            if body
-                .iter()
-                .chain(&sigma)
-                .chain(&sources)
-                .any(|v| !v.is_finite())
-            {
-                return Err(Error::numerical(
-                    "the boundary-value problem has no finite solution (singular influence matrix): check the geometry and the mesh parameters",
-                ));
+        phi
+    }
+
+    /// The changing strengths `x_c` (body panels, then the moving nodes) of deferred
+    /// solutions, and their pending fixed strengths `y` with a row for C.
+    fn deferred_parts(&self, fixed: &FixedPart, ds: &[&Deferred]) -> (Mat<Real>, Mat<Real>) {
+        let nb = self.nb;
+        let (mv, fx) = (&fixed.moving, &fixed.fixed);
+        let xc = Mat::<Real>::from_fn(nb + mv.len(), ds.len(), |i, c| {
+            if i < nb {
+                ds[c].sigma[i]
+            } else {
+                ds[c].sources[mv[i - nb]]
             }
-            out.push(Solution {
-                body,
-                sigma,
-                sources,
-                constant,
-            });
-        }
-        let later = out
-            .split_off(complete)
-            .into_iter()
-            .map(|sol| Deferred {
-                sol,
-                pending: defers,
+        });
+        let y = Mat::<Real>::from_fn(fx.len() + 1, ds.len(), |k, c| {
+            fx.get(k).map_or(0.0, |&i| ds[c].sources[i])
+        });
+        (xc, y)
+    }
+
+    /// The potential at the body panel midpoints of deferred solutions (of this system, or
+    /// linear combinations of them), in one product per operator: the arithmetic of
+    /// [`Bvp::solve`] for as many problems.
+    pub fn body_of(&self, ds: &[&Deferred]) -> Vec<Vec<Real>> {
+        let (nb, nf) = (self.nb, self.nf);
+        let pending: Vec<&Vec<Real>> = ds
+            .iter()
+            .filter_map(|d| match &d.part {
+                Part::Pending(f) => Some(f),
+                Part::Complete(_) => None,
             })
             .collect();
-        Ok((out, later))
+        if pending.len() < ds.len() {
+            // A system that does not defer keeps the potential of its solutions.
+            return ds
+                .iter()
+                .map(|d| match &d.part {
+                    Part::Complete(b) => b.clone(),
+                    Part::Pending(_) => unreachable!("deferred solutions of one system"),
+                })
+                .collect();
+        }
+        let Factors::Schur {
+            fixed, p: Some(p), ..
+        } = &self.factors
+        else {
+            unreachable!("only a system with the far field defers");
+        };
+        let (xc, _) = self.deferred_parts(fixed, ds);
+        let mut f = Mat::<Real>::from_fn(Expansion::TERMS, ds.len(), |a, c| pending[c][a]);
+        p.times_into(xc.as_ref(), f.as_mut(), Accum::Add, -1.0);
+        // The strengths in the order of the unknowns (the fixed ones are not read).
+        let x = Mat::<Real>::from_fn(nb + nf + self.nc, ds.len(), |i, c| {
+            if i < nb {
+                ds[c].sigma[i]
+            } else if i < nb + nf {
+                ds[c].sources[i - nb]
+            } else {
+                ds[c].constant
+            }
+        });
+        let phi = self.body_potential(x.as_ref(), Some(f.as_ref()));
+        (0..ds.len())
+            .map(|c| (0..nb).map(|i| phi[(i, c)] + ds[c].constant).collect())
+            .collect()
+    }
+
+    /// The free-surface strengths of a deferred solution (of this system, or a linear
+    /// combination of them): its fixed strengths `y - W x_c` from the changing strengths `x_c`,
+    /// with the arithmetic of [`Bvp::solve`] for one problem.
+    pub fn completed_sources(&self, d: &Deferred) -> Vec<Real> {
+        let mut sources = d.sources.clone();
+        if !d.pending() {
+            return sources;
+        }
+        let Factors::Schur { fixed, w, .. } = &self.factors else {
+            unreachable!("only a partitioned system defers");
+        };
+        let (xc, mut y) = self.deferred_parts(fixed, &[d]);
+        w.sub_times(fixed, self.nb, xc.as_ref(), y.as_mut());
+        for (k, &i) in fixed.fixed.iter().enumerate() {
+            sources[i] = y[(k, 0)];
+        }
+        sources
+    }
+
+    /// The solution of a deferred one: [`Bvp::body_of`] and [`Bvp::completed_sources`].
+    pub fn complete(&self, d: &Deferred) -> Solution {
+        Solution {
+            body: self.body_of(&[d]).pop().expect("one potential"),
+            sigma: d.sigma.clone(),
+            sources: self.completed_sources(d),
+            constant: d.constant,
+        }
     }
 
     /// dphi/dz at the free-surface nodes of several solutions, in one product per block.
@@ -2442,10 +2558,24 @@ impl Bvp {
         sols: &[&Solution],
         block: &FreeSurfaceBlock,
     ) -> Vec<Vec<Real>> {
-        let k = sols.len();
+        let strengths: Vec<(&[Real], &[Real])> = sols
+            .iter()
+            .map(|s| (&s.sigma[..], &s.sources[..]))
+            .collect();
+        self.dz_free_surface_of(&strengths, block)
+    }
+
+    /// dphi/dz at the free-surface nodes of the strengths (sigma, q) of several solutions, in
+    /// one product per block.
+    pub fn dz_free_surface_of(
+        &self,
+        strengths: &[(&[Real], &[Real])],
+        block: &FreeSurfaceBlock,
+    ) -> Vec<Vec<Real>> {
+        let k = strengths.len();
         let (nb, nf) = (self.nb, self.nf);
-        let sigma = Mat::<Real>::from_fn(nb, k, |i, c| sols[c].sigma[i]);
-        let q = Mat::<Real>::from_fn(nf, k, |i, c| sols[c].sources[i]);
+        let sigma = Mat::<Real>::from_fn(nb, k, |i, c| strengths[c].0[i]);
+        let q = Mat::<Real>::from_fn(nf, k, |i, c| strengths[c].1[i]);
         let mut out = Mat::<Real>::zeros(nf, k);
         if nf > 0 {
             self.dz_body_times(sigma.as_ref(), out.as_mut());

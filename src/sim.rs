@@ -204,6 +204,8 @@ pub struct Geometry {
     /// so they are solved once per geometry. Their fixed free-surface strengths are completed
     /// only within phi_t, the combination `phi_t^M + sum_j a_j psi_j` ([`Deferred`]).
     pub psi: [Deferred; 3],
+    /// psi_1..3 at the body panel midpoints.
+    pub psi_body: [Vec<Real>; 3],
     /// M* from psi (eq. 27) at the fluid density of the configuration.
     pub added_mass: [[Real; 3]; 3],
 }
@@ -740,6 +742,7 @@ impl Simulation {
         flow: &BodyFlow,
         memory: &[Real],
     ) -> Result<[Real; 3]> {
+        // `memory` (phi_t^M on the body) is read only with free degrees of freedom.
         let mut acc = kin.acceleration3();
         let free: Vec<usize> = (0..3)
             .filter(|&i| self.config.motion[i].mode == MotionMode::Free)
@@ -1186,13 +1189,11 @@ impl Simulation {
             )?
             .into_iter();
         let psi: [Deferred; 3] = std::array::from_fn(|_| sols.next().expect("three solutions"));
-        let bodies = [
-            psi[0].body().to_vec(),
-            psi[1].body().to_vec(),
-            psi[2].body().to_vec(),
-        ];
+        let mut bodies = bvp.body_of(&[&psi[0], &psi[1], &psi[2]]).into_iter();
+        let psi_body: [Vec<Real>; 3] =
+            std::array::from_fn(|_| bodies.next().expect("three potentials"));
         let added_mass =
-            impulsive_added_mass(&weights, &wetted, self.config.fluid.density, &bodies);
+            impulsive_added_mass(&weights, &wetted, self.config.fluid.density, &psi_body);
         let dt = t2.elapsed();
         self.profile.solves += dt;
         self.profile.acceleration_solves += dt;
@@ -1204,6 +1205,7 @@ impl Simulation {
             fs,
             block,
             psi,
+            psi_body,
             added_mass,
         })
     }
@@ -1214,6 +1216,19 @@ impl Simulation {
         geo: &Geometry,
         zeta: &[Real],
         phi_fs: &[Real],
+    ) -> Result<Evaluation> {
+        self.evaluate_for(geo, zeta, phi_fs, true)
+    }
+
+    /// [`Simulation::evaluate`]; without `body`, for the free surface's rates alone (an
+    /// iterate of the step with no free degree of freedom), phi_t and phi_t^M on the body are
+    /// left out of the evaluation (empty).
+    fn evaluate_for(
+        &mut self,
+        geo: &Geometry,
+        zeta: &[Real],
+        phi_fs: &[Real],
+        body: bool,
     ) -> Result<Evaluation> {
         let w = &geo.wetted;
         let kin = &geo.kin;
@@ -1258,7 +1273,7 @@ impl Simulation {
         let t2 = Instant::now();
         // The memory part of phi_t is the one problem of the step that needs the velocity
         // potential; psi_1..3 come with the geometry.
-        let mut mem = match mem_fs {
+        let mem = match mem_fs {
             None => geo
                 .bvp
                 .solve_deferred(&[&bm], &[Some(&dir_t)])?
@@ -1274,33 +1289,51 @@ impl Simulation {
                 m
             }
         };
-        if kang {
+        // phi_t^M on the body: for the memory force of free motions and for the outputs (the
+        // backward differences of the body pressure keep their history in every evaluation).
+        let body = body
+            || form == Formulation::BackwardDifference
+            || self
+                .config
+                .motion
+                .iter()
+                .any(|m| m.mode == MotionMode::Free);
+        let mut memory = if body {
+            geo.bvp.body_of(&[&mem]).pop().expect("one potential")
+        } else {
+            Vec::new()
+        };
+        if kang && body {
             let conv = formulations::kang_body_convection(w, kin, &flow);
-            for (x, c) in mem.body_mut().iter_mut().zip(&conv) {
+            for (x, c) in memory.iter_mut().zip(&conv) {
                 *x -= c;
             }
         }
-        let acc = self.accelerations(geo, kin, &flow, mem.body())?;
-        // phi_t = phi_t^M + sum_j a_j psi_j: its strengths (and values on the body) combined, so
-        // that dphi_t/dz on the free surface is one product with them, and the fixed strengths
-        // of the combination completed at once.
-        let mut memory = mem.body().to_vec();
+        let acc = self.accelerations(geo, kin, &flow, &memory)?;
+        // phi_t = phi_t^M + sum_j a_j psi_j: its strengths combined, so that dphi_t/dz on the
+        // free surface is one product with them, and the fixed strengths of the combination
+        // completed at once.
         let mut tot = mem;
         for j in 0..3 {
             tot.add_scaled(acc[j], &geo.psi[j]);
         }
-        let tot = geo.bvp.complete(tot);
+        let tot_sources = geo.bvp.completed_sources(&tot);
+        let tot_strengths = (tot.sigma(), &tot_sources[..]);
         // dphi/dz and dphi_t/dz in one product (two columns cost no more than one). The
         // product is counted with the velocity potential's solves: a step without phi_t would
         // need it for dphi/dz alone.
         let tz = Instant::now();
         let (phi_z, mut phi_tz) = if kang {
-            let tz = geo.bvp.dz_free_surface(&tot, &geo.block);
+            let tz = geo
+                .bvp
+                .dz_free_surface_of(&[tot_strengths], &geo.block)
+                .pop()
+                .expect("one column");
             (phi_z, tz)
         } else {
             let mut dz = geo
                 .bvp
-                .dz_free_surface_many(&[&sol, &tot], &geo.block)
+                .dz_free_surface_of(&[(&sol.sigma, &sol.sources), tot_strengths], &geo.block)
                 .into_iter();
             (
                 dz.next().expect("two columns"),
@@ -1308,7 +1341,14 @@ impl Simulation {
             )
         };
         let tz1 = Instant::now();
-        let mut phi_t = tot.body;
+        let mut phi_t = memory.clone();
+        if body {
+            for j in 0..3 {
+                for (x, y) in phi_t.iter_mut().zip(&geo.psi_body[j]) {
+                    *x += acc[j] * y;
+                }
+            }
+        }
         if kang {
             formulations::kang_free_surface_dz(&geo.fs, kin, phi_fs, &phi_z, &mut phi_tz);
         }
@@ -1328,7 +1368,7 @@ impl Simulation {
             // Only the body pressure is differenced; the free surface keeps the solved phi_t.
             memory = bd.clone();
             for j in 0..3 {
-                for (x, y) in memory.iter_mut().zip(geo.psi[j].body()) {
+                for (x, y) in memory.iter_mut().zip(&geo.psi_body[j]) {
                     *x -= acc[j] * y;
                 }
             }
@@ -1505,7 +1545,7 @@ impl Simulation {
                 && corrections[k - 1] > NEWTON_GAIN * corrections[0])
         {
             k += 1;
-            let ev = self.evaluate(&geo, &y[0], &y[1])?;
+            let ev = self.evaluate_for(&geo, &y[0], &y[1], false)?;
             let (e1, e2) = self.rates(&geo.fs, &ev, &y[0], &y[1]);
             let tf = Instant::now();
             let mut yc = y0.clone();

@@ -14,9 +14,10 @@
 //! potential on the body (the fixed sources' part also from the expansion) with the direct
 //! problem's within 1e-8 (measured 1.3e-14..7.1e-12; 1.2e-14..7.7e-12 with F's LU). The plain
 //! relative residual |Ax - b| / |b| is 1.1e-14..2.0e-11 (2.1e-14..7.0e-11 with F's LU).
-//! Solutions whose fixed strengths wait (`Bvp::solve_deferred`, the parts of phi_t) complete
-//! to the solution bit for bit, and a combination completed at once to the combination of the
-//! solutions within 1e-14 (measured 2.0e-16..2.2e-16).
+//! Solutions whose fixed strengths and body potential wait (`Bvp::solve_deferred`, the parts of
+//! phi_t) complete to the solution bit for bit, their potentials taken several at once agree
+//! with each alone within 1e-12 (measured 1.5e-15..1.6e-13), and a combination completed at
+//! once agrees with the combination of the solutions within 1e-14 (measured 2.0e-16..2.2e-16).
 
 use accpot::bvp::Bvp;
 use accpot::config::{Config, Dof, MotionMode, SectionShape};
@@ -155,7 +156,7 @@ fn check(mut c: Config, what: &str, mirrored: bool) {
         .pop()
         .unwrap();
     assert!(!d.pending(), "{what}: a direct system deferred");
-    assert_eq!(direct_bvp.complete(d), s, "{what}: direct system deferred");
+    assert_eq!(direct_bvp.complete(&d), s, "{what}: direct system deferred");
     for (c, s) in sols.iter().chain(&alone).enumerate() {
         let (c, what) = if c < 3 {
             (c, what.to_string())
@@ -212,10 +213,12 @@ fn check(mut c: Config, what: &str, mirrored: bool) {
     }
 }
 
-/// Solutions whose fixed strengths wait ([`Bvp::solve_deferred`]): completed alone, each is
-/// the solution bit for bit (the same arithmetic), its body potential, body strengths and C
-/// already before; a linear combination completed at once is the combination of the solutions
-/// to round-off; solved with complete problems, the problems solved together to round-off (the
+/// Solutions whose fixed strengths and body potential wait ([`Bvp::solve_deferred`]):
+/// completed alone, each is the solution bit for bit (the same arithmetic), its body strengths
+/// already before; the potentials of several at once are those of each alone to round-off (the
+/// products of one column or of several; 1.5e-15..1.6e-13 of the potential, whose two parts
+/// cancel in part); a linear combination completed at once is the combination of the solutions to
+/// round-off; solved with complete problems, the problems solved together to round-off (the
 /// products with W of one column or of several).
 fn check_deferred(
     bvp: &Bvp,
@@ -234,9 +237,26 @@ fn check_deferred(
         })
         .collect();
     for c in 0..3 {
-        assert_eq!(d[c].body(), &alone[c].body[..], "{what}, rhs {c}: body");
-        let s = bvp.complete(d[c].clone());
+        assert_eq!(d[c].sigma(), &alone[c].sigma[..], "{what}, rhs {c}: sigma");
+        let s = bvp.complete(&d[c]);
         assert_eq!(s, alone[c], "{what}, rhs {c}: deferred and completed");
+    }
+    // The potentials of several at once, as the solve of several problems gives them.
+    let bodies = bvp.body_of(&[&d[0], &d[1], &d[2]]);
+    for c in 0..3 {
+        let diff: Vec<f64> = bodies[c]
+            .iter()
+            .zip(&alone[c].body)
+            .map(|(x, y)| x - y)
+            .collect();
+        let rel = norm(&diff) / norm(&alone[c].body);
+        println!("{what}, rhs {c}: body of three deferred at once {rel:.1e}");
+        // The potential is a sum of the changing sources' part and the expansion's, which
+        // cancel in part (their round-off shows at up to 1.6e-13 of the sum).
+        assert!(
+            rel < 1e-12,
+            "{what}, rhs {c}: body of three deferred {rel:e}"
+        );
     }
     assert!(
         d.iter().all(|d| d.pending()),
@@ -247,7 +267,7 @@ fn check_deferred(
     for c in 1..3 {
         comb.add_scaled(a[c], &d[c]);
     }
-    let comb = bvp.complete(comb);
+    let comb = bvp.complete(&comb);
     let mut want = alone[0].clone();
     for c in 1..3 {
         want.add_scaled(a[c], &alone[c]);
@@ -282,7 +302,7 @@ fn check_deferred(
         .unwrap();
     assert_eq!((first.len(), rest.len()), (1, 2));
     for (c, s) in std::iter::once(first[0].clone())
-        .chain(rest.into_iter().map(|d| bvp.complete(d)))
+        .chain(rest.iter().map(|d| bvp.complete(d)))
         .enumerate()
     {
         let diff: Vec<f64> = flat(&s)
