@@ -204,7 +204,7 @@ pub struct Geometry {
     /// so they are solved once per geometry. Their fixed free-surface strengths are completed
     /// only within phi_t, the combination `phi_t^M + sum_j a_j psi_j` ([`Deferred`]).
     pub psi: [Deferred; 3],
-    /// psi_1..3 at the body panel midpoints.
+    /// psi_1..3 at the body panel midpoints (for M* and phi_t on the body).
     pub psi_body: [Vec<Real>; 3],
     /// M* from psi (eq. 27) at the fluid density of the configuration.
     pub added_mass: [[Real; 3]; 3],
