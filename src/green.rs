@@ -244,32 +244,39 @@ fn straight_gradient(x: Vec2, a: Vec2, b: Vec2) -> InfluenceGradient {
 /// beyond. With [`turn`] a node's direction costs a few multiplications instead of a `sin_cos`.
 #[inline]
 fn small_sin_cos(d: Real) -> (Real, Real) {
-    if d.abs() < 0.25 {
-        let d2 = d * d;
-        let s = d
-            * (1.0
-                - d2 / 6.0
-                    * (1.0
-                        - d2 / 20.0
-                            * (1.0
-                                - d2 / 42.0
-                                    * (1.0
-                                        - d2 / 72.0 * (1.0 - d2 / 110.0 * (1.0 - d2 / 156.0))))));
-        let c = 1.0
-            - d2 / 2.0
-                * (1.0
-                    - d2 / 12.0
-                        * (1.0
-                            - d2 / 30.0
-                                * (1.0
-                                    - d2 / 56.0
-                                        * (1.0
-                                            - d2 / 90.0
-                                                * (1.0 - d2 / 132.0 * (1.0 - d2 / 182.0))))));
-        (s, c)
+    if d.abs() < SMALL_ANGLE {
+        taylor_sin_cos(d)
     } else {
         d.sin_cos()
     }
+}
+
+/// Below this angle [`small_sin_cos`] takes its Taylor series.
+const SMALL_ANGLE: Real = 0.25;
+
+/// The Taylor series of [`small_sin_cos`].
+#[inline(always)]
+fn taylor_sin_cos(d: Real) -> (Real, Real) {
+    let d2 = d * d;
+    let s = d
+        * (1.0
+            - d2 / 6.0
+                * (1.0
+                    - d2 / 20.0
+                        * (1.0
+                            - d2 / 42.0
+                                * (1.0 - d2 / 72.0 * (1.0 - d2 / 110.0 * (1.0 - d2 / 156.0))))));
+    let c = 1.0
+        - d2 / 2.0
+            * (1.0
+                - d2 / 12.0
+                    * (1.0
+                        - d2 / 30.0
+                            * (1.0
+                                - d2 / 56.0
+                                    * (1.0
+                                        - d2 / 90.0 * (1.0 - d2 / 132.0 * (1.0 - d2 / 182.0))))));
+    (s, c)
 }
 
 /// The unit vector `e` turned by the angle `d`.
@@ -309,6 +316,102 @@ where
     } else {
         arc_adaptive(x, c, r, p0, pm, depth + 1, f, acc);
         arc_adaptive(x, c, r, pm, p1, depth + 1, f, acc);
+    }
+}
+
+/// The points of [`arc_adaptive`]'s rule, in its order: each as the direction `(ex, ey)` of its
+/// piece's middle, its angle `d` from it and its weight `w ds`, appended to `leaves`.
+#[allow(clippy::too_many_arguments)]
+fn arc_leaves(x: Vec2, c: Vec2, r: Real, p0: Real, p1: Real, depth: u32, leaves: &mut Leaves) {
+    let pm = 0.5 * (p0 + p1);
+    let em = unit(pm);
+    let qm = c + em * r;
+    let len = r * (p1 - p0);
+    let dist = (x - qm).norm();
+    if dist > 1.6 * len || depth >= 40 {
+        let g = rule([3, 4, 8][far_rule(dist, len)]);
+        for (&gx, &gw) in g.x.iter().zip(&g.w) {
+            leaves.ex.push(em.x);
+            leaves.ey.push(em.y);
+            leaves.d.push((p1 - p0) * (gx - 0.5));
+            leaves.w.push(gw * len);
+        }
+    } else {
+        arc_leaves(x, c, r, p0, pm, depth + 1, leaves);
+        arc_leaves(x, c, r, pm, p1, depth + 1, leaves);
+    }
+}
+
+/// The points of an adaptive rule over an arc ([`arc_leaves`]) and their kernels.
+#[derive(Debug, Default)]
+struct Leaves {
+    ex: Vec<Real>,
+    ey: Vec<Real>,
+    d: Vec<Real>,
+    w: Vec<Real>,
+    s: Vec<Real>,
+    gx: Vec<Real>,
+    gz: Vec<Real>,
+}
+
+impl Leaves {
+    fn clear(&mut self) {
+        for v in [&mut self.ex, &mut self.ey, &mut self.d, &mut self.w] {
+            v.clear();
+        }
+    }
+
+    /// The single-layer kernel at `x` of each point, the point `c + r turn(e, d)` of the arc
+    /// of centre `c` and radius `r`: the values of [`turn`] and [`single_layer_kernel`], in a
+    /// loop that vectorises (the Taylor series of [`small_sin_cos`] for every point, `sin_cos`
+    /// afterwards where it takes over).
+    fn kernels(&mut self, x: Vec2, c: Vec2, r: Real) {
+        struct Op<'a> {
+            x: Vec2,
+            c: Vec2,
+            r: Real,
+            l: &'a mut Leaves,
+        }
+        impl WithSimd for Op<'_> {
+            type Output = ();
+            #[inline(always)]
+            fn with_simd<S: Simd>(self, _: S) {
+                let l = self.l;
+                let m = l.d.len();
+                let (ex, ey, d, w) = (&l.ex[..m], &l.ey[..m], &l.d[..m], &l.w[..m]);
+                let (s, gx, gz) = (&mut l.s[..m], &mut l.gx[..m], &mut l.gz[..m]);
+                let (cx, cz, r) = (self.c.x, self.c.y, self.r);
+                // The points (into gx, gz), then their kernels.
+                for k in 0..m {
+                    let (sn, cs) = taylor_sin_cos(d[k]);
+                    gx[k] = cx + (ex[k] * cs - ey[k] * sn) * r;
+                    gz[k] = cz + (ex[k] * sn + ey[k] * cs) * r;
+                }
+                for k in 0..m {
+                    if d[k].abs() >= SMALL_ANGLE {
+                        let (sn, cs) = d[k].sin_cos();
+                        gx[k] = cx + (ex[k] * cs - ey[k] * sn) * r;
+                        gz[k] = cz + (ex[k] * sn + ey[k] * cs) * r;
+                    }
+                }
+                let c0 = 0.5 * INV_2PI;
+                for k in 0..m {
+                    let dx = gx[k] - self.x.x;
+                    let dz = gz[k] - self.x.y;
+                    let r2 = dx * dx + dz * dz;
+                    s[k] = c0 * fast_ln(r2) * w[k];
+                    let c = INV_2PI * w[k] / r2;
+                    gx[k] = -dx * c;
+                    gz[k] = -dz * c;
+                }
+            }
+        }
+        let m = self.d.len();
+        for v in [&mut self.s, &mut self.gx, &mut self.gz] {
+            v.clear();
+            v.resize(m, 0.0);
+        }
+        Arch::new().dispatch(Op { x, c, r, l: self });
     }
 }
 
@@ -528,6 +631,28 @@ impl PanelQuadrature {
         &self.points[start..start + n]
     }
 
+    /// [`PanelQuadrature::single_layer`] at a target within 1.6 lengths of an arc panel: the
+    /// adaptive rule's points gathered first and their kernels evaluated in a loop that
+    /// vectorises, then summed in the rule's order (the same values, bit for bit).
+    fn single_layer_near_arc(
+        &self,
+        x: Vec2,
+        (centre, radius, phi0, phi1): (Vec2, Real, Real, Real),
+        w: &mut Scratch,
+    ) -> (Real, Vec2) {
+        let pm = 0.5 * (phi0 + phi1);
+        let l = &mut w.leaves;
+        l.clear();
+        arc_leaves(x, centre, radius, phi0, pm, 1, l);
+        arc_leaves(x, centre, radius, pm, phi1, 1, l);
+        l.kernels(x, centre, radius);
+        let mut acc = Sum2::<Real, Vec2>::default();
+        for k in 0..l.d.len() {
+            acc += Sum2(l.s[k], Vec2::new(l.gx[k], l.gz[k]));
+        }
+        (acc.0, acc.1)
+    }
+
     /// S and grad S of `panel` (the panel this was built from) at `x`, x not on the panel.
     #[inline]
     pub fn single_layer(&self, x: Vec2, panel: &Panel) -> (Real, Vec2) {
@@ -580,6 +705,8 @@ pub struct Scratch {
     s: Vec<Real>,
     gx: Vec<Real>,
     gz: Vec<Real>,
+    /// The adaptive rule's points of a near target on an arc.
+    leaves: Leaves,
 }
 
 impl PanelQuadrature {
@@ -609,7 +736,15 @@ impl PanelQuadrature {
             if dist > 1.6 * len {
                 w.idx[far_rule(dist, len)].push(i);
             } else {
-                let (v, g) = self.single_layer(x, panel);
+                let (v, g) = match panel.shape {
+                    PanelShape::Arc {
+                        centre,
+                        radius,
+                        phi0,
+                        phi1,
+                    } => self.single_layer_near_arc(x, (centre, radius, phi0, phi1), w),
+                    PanelShape::Straight => single_layer(x, panel),
+                };
                 s[i] = v;
                 gx[i] = g.x;
                 gz[i] = g.y;
