@@ -2072,7 +2072,7 @@ impl Bvp {
             _ => None,
         };
         let finite =
-            |a: &Mat<Real>| (0..a.ncols()).all(|j| a.col_as_slice(j).iter().all(|v| v.is_finite()));
+            |a: &Mat<Real>| (0..a.ncols()).all(|j| crate::math::all_finite(a.col_as_slice(j)));
         if !(finite(&a_cc) && finite(&a_cf) && finite(&a_fc)) {
             return Err(Error::numerical(
                 "an influence coefficient is not finite: a free-surface node or source touches the body",

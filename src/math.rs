@@ -155,6 +155,15 @@ fn column_axpys(a: faer::MatRef<'_, Real>, x: &[Real], y: &mut [Real], alpha: Re
     });
 }
 
+/// Whether every value is finite: a test of the exponent bits of all of them, without an early
+/// exit, in a loop that vectorises (for the influence matrices of every step).
+pub fn all_finite(v: &[Real]) -> bool {
+    const EXPONENT: u64 = 0x7ff0_0000_0000_0000;
+    v.iter().fold(0, |bad, x| {
+        bad | u64::from(x.to_bits() & EXPONENT == EXPONENT)
+    }) == 0
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -166,6 +175,21 @@ mod tests {
             for p in 0..(2 * n) {
                 let q: f64 = x.iter().zip(&w).map(|(x, w)| w * x.powi(p as i32)).sum();
                 assert!((q - 1.0 / (p as f64 + 1.0)).abs() < 1e-14, "n={n} p={p}");
+            }
+        }
+    }
+
+    #[test]
+    fn all_finite_finds_every_non_finite_value() {
+        let mut v: Vec<Real> = (0..37).map(|i| (i as Real - 18.0) * 1e300).collect();
+        v.extend([Real::MAX, -Real::MAX, Real::MIN_POSITIVE, 1e-310, 0.0, -0.0]);
+        assert!(all_finite(&v));
+        assert!(all_finite(&[]));
+        for bad in [Real::INFINITY, Real::NEG_INFINITY, Real::NAN, -Real::NAN] {
+            for at in [0, 17, v.len() - 1] {
+                let mut w = v.clone();
+                w[at] = bad;
+                assert!(!all_finite(&w), "{bad} at {at}");
             }
         }
     }
