@@ -7,11 +7,13 @@ The FMU runs with its default parameters (the paper's forced heave) from t = 0 t
 communication step STEP, reading every output after each step, the way fmpy's own
 `simulate_fmu` records a run. The timed span is from fmi2Instantiate to the last fmi2DoStep
 (unzipping the FMU and loading its library are not timed: they are the program start of the
-library run). Before the timed run, an untimed one of WARM_UP_STEPS steps in the same process
+library run); beside the wall time, the CPU time of the calling thread over the same span
+(`time.thread_time`: the FMU computes on the thread that calls it), which leaves out the time
+other jobs held the core. Before the timed run, an untimed one of WARM_UP_STEPS steps in the same process
 instantiates and frees the FMU once, so that both sides are timed warm: `accpot bench` times the
 library inside its own long-running process, whose code pages, heap and faer's thread-local
 buffers are already in place, while this script is a fresh process each time. Prints one JSON
-object: seconds, steps, the final time and the final heave force.
+object: seconds, cpu_seconds, steps, the final time and the final heave force.
 """
 
 import json
@@ -28,8 +30,8 @@ WARM_UP_STEPS = 20
 
 def run(md, unzipped, outputs, steps, step):
     """Instantiate, initialise, take `steps` communication steps reading every output after
-    each, and free; returns (seconds from fmi2Instantiate to the last fmi2DoStep, final force,
-    number of outputs)."""
+    each, and free; returns (seconds from fmi2Instantiate to the last fmi2DoStep, the thread's
+    CPU seconds over the same span, final force, number of outputs)."""
     force = next(v.valueReference for v in md.modelVariables if v.name == "force.heave.total")
     fmu = FMU2Slave(
         guid=md.guid,
@@ -38,6 +40,7 @@ def run(md, unzipped, outputs, steps, step):
         instanceName="timing",
     )
     t0 = time.perf_counter()
+    c0 = time.thread_time()
     fmu.instantiate()
     fmu.setupExperiment(startTime=0.0, stopTime=steps * step)
     fmu.enterInitializationMode()
@@ -47,10 +50,11 @@ def run(md, unzipped, outputs, steps, step):
         fmu.doStep(currentCommunicationPoint=k * step, communicationStepSize=step)
         values = fmu.getReal(outputs)
     seconds = time.perf_counter() - t0
+    cpu_seconds = time.thread_time() - c0
     final_force = fmu.getReal([force])[0]
     fmu.terminate()
     fmu.freeInstance()
-    return seconds, final_force, len(values)
+    return seconds, cpu_seconds, final_force, len(values)
 
 
 def main():
@@ -65,11 +69,12 @@ def main():
     unzipped = extract(path)
     try:
         run(md, unzipped, outputs, min(WARM_UP_STEPS, steps), step)
-        seconds, final_force, n_outputs = run(md, unzipped, outputs, steps, step)
+        seconds, cpu_seconds, final_force, n_outputs = run(md, unzipped, outputs, steps, step)
     finally:
         shutil.rmtree(unzipped, ignore_errors=True)
     print(json.dumps({
         "seconds": seconds,
+        "cpu_seconds": cpu_seconds,
         "steps": steps,
         "time": steps * step,
         "force_heave_total": final_force,

@@ -29,8 +29,9 @@
 //! eight wavelengths, not the paper's four) in fmpy for
 //! [`FMU_PERIODS`] periods at a communication step of T/50, and the same run is timed through
 //! `Simulation::step_to` at the same communication points; the two alternate [`FMU_REPEATS`]
-//! times and `fmu_over_library` is the ratio of the fastest of each. Where either is missing the
-//! figure is `null` and `not_measured` says why.
+//! times and `fmu_over_library` is the ratio of the fastest of each (`fmu_over_library_cpu` the
+//! same in CPU time of the computing thread, which leaves out the time other jobs held the core).
+//! Where either is missing the figure is `null` and `not_measured` says why.
 
 use crate::analysis::forced_coefficients;
 use crate::bvp::Bvp;
@@ -378,6 +379,9 @@ pub struct FmuTiming {
     /// Wall time of the library run, from `Simulation::new` to the last `step_to`, the best of
     /// [`FMU_REPEATS`] \[s].
     pub library_seconds: f64,
+    /// The same spans in CPU time of the thread that computes them (without the time other jobs
+    /// held the core), the best of each, where the system reports it \[s].
+    pub cpu_seconds: Option<[f64; 2]>,
     /// Communication step \[s].
     pub step: f64,
     /// Communication steps.
@@ -441,6 +445,7 @@ pub fn fmu_over_library() -> std::result::Result<FmuTiming, String> {
     let stop = steps as f64 * step;
     let mut fmu_best = f64::INFINITY;
     let mut lib_best = f64::INFINITY;
+    let mut cpu_best = Some([f64::INFINITY; 2]);
     let mut final_force = [f64::NAN; 2];
     for _ in 0..FMU_REPEATS {
         let out = std::process::Command::new(&python)
@@ -469,8 +474,10 @@ pub fn fmu_over_library() -> std::result::Result<FmuTiming, String> {
             ));
         }
         fmu_best = fmu_best.min(seconds);
+        let fmu_cpu = json_field(&text, "cpu_seconds");
         final_force[0] = json_field(&text, "force_heave_total").unwrap_or(f64::NAN);
 
+        let c0 = thread_cpu_time();
         let t0 = Instant::now();
         let mut sim = Simulation::new(Config::default()).map_err(|e| e.to_string())?;
         let mut outputs = sim.outputs().clone();
@@ -481,11 +488,19 @@ pub fn fmu_over_library() -> std::result::Result<FmuTiming, String> {
             outputs = sim.outputs().clone();
         }
         lib_best = lib_best.min(t0.elapsed().as_secs_f64());
+        let lib_cpu = c0
+            .zip(thread_cpu_time())
+            .map(|(a, b)| (b - a).as_secs_f64());
+        cpu_best = match (cpu_best, fmu_cpu, lib_cpu) {
+            (Some([f, l]), Some(a), Some(b)) => Some([f.min(a), l.min(b)]),
+            _ => None,
+        };
         final_force[1] = std::hint::black_box(outputs).force_total[Dof::Heave.index()];
     }
     Ok(FmuTiming {
         fmu_seconds: fmu_best,
         library_seconds: lib_best,
+        cpu_seconds: cpu_best,
         step,
         steps,
         final_force,
@@ -615,6 +630,18 @@ pub fn run(json: bool, sweep: &[usize]) -> Result<String> {
         }
         fields.extend([
             ("fmu_s".into(), opt(fmu_ok.map(|f| f.fmu_seconds))),
+            (
+                "fmu_over_library_cpu".into(),
+                opt(fmu_ok.and_then(|f| f.cpu_seconds).map(|c| c[0] / c[1])),
+            ),
+            (
+                "fmu_cpu_s".into(),
+                opt(fmu_ok.and_then(|f| f.cpu_seconds).map(|c| c[0])),
+            ),
+            (
+                "fmu_library_cpu_s".into(),
+                opt(fmu_ok.and_then(|f| f.cpu_seconds).map(|c| c[1])),
+            ),
             (
                 "fmu_library_s".into(),
                 opt(fmu_ok.map(|f| f.library_seconds)),
@@ -754,12 +781,16 @@ pub fn run(json: bool, sweep: &[usize]) -> Result<String> {
     match &fmu {
         Ok(f) => {
             s += &format!(
-                "\nFMU in fmpy against the library, paper's forced heave, {FMU_PERIODS} periods at the communication step T/50 = {:.4} s ({} steps), best of {FMU_REPEATS} alternating runs: FMU {:.3} s, library {:.3} s, FMU / library = {:.3}; final heave force {:e} (FMU) and {:e} N/m (library), {}\n",
+                "\nFMU in fmpy against the library, paper's forced heave, {FMU_PERIODS} periods at the communication step T/50 = {:.4} s ({} steps), best of {FMU_REPEATS} alternating runs: FMU {:.3} s, library {:.3} s, FMU / library = {:.3}{}; final heave force {:e} (FMU) and {:e} N/m (library), {}\n",
                 f.step,
                 f.steps,
                 f.fmu_seconds,
                 f.library_seconds,
                 f.fmu_seconds / f.library_seconds,
+                f.cpu_seconds.map_or(String::new(), |[a, b]| format!(
+                    " (on-CPU time of the computing thread: FMU {a:.3} s, library {b:.3} s, FMU / library = {:.3})",
+                    a / b
+                )),
                 f.final_force[0],
                 f.final_force[1],
                 if f.final_force[0] == f.final_force[1] {
