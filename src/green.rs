@@ -293,12 +293,14 @@ fn unit(phi: Real) -> Vec2 {
     Vec2::new(c, s)
 }
 
-/// Adaptive Gauss quadrature over the arc phi in [p0, p1] of f(q, n_q) ds.
+/// The pieces of the adaptive rule over the arc phi in [p0, p1] (centre `c`, radius `r`) for
+/// the target `x`, in order: halved until `x` is beyond 1.6 lengths of a piece (or after 40
+/// halvings). `piece(em, span, len, g)` gets each piece's middle direction, angle, length and
+/// Gauss rule.
 #[allow(clippy::too_many_arguments)]
-fn arc_adaptive<T, F>(x: Vec2, c: Vec2, r: Real, p0: Real, p1: Real, depth: u32, f: &F, acc: &mut T)
+fn arc_pieces<P>(x: Vec2, c: Vec2, r: Real, p0: Real, p1: Real, depth: u32, piece: &mut P)
 where
-    T: std::ops::AddAssign,
-    F: Fn(Vec2, Vec2, Real) -> T,
+    P: FnMut(Vec2, Real, Real, &'static Rule),
 {
     let pm = 0.5 * (p0 + p1);
     let em = unit(pm);
@@ -308,38 +310,40 @@ where
     if dist > 1.6 * len || depth >= 40 {
         // The kernels are analytic off the arc; an n-point rule errs like rho^(-2n) with rho
         // about 4 dist / len, so fewer points serve far targets at the same 1e-11 accuracy.
-        let g = rule([3, 4, 8][far_rule(dist, len)]);
+        piece(em, p1 - p0, len, rule([3, 4, 8][far_rule(dist, len)]));
+    } else {
+        arc_pieces(x, c, r, p0, pm, depth + 1, piece);
+        arc_pieces(x, c, r, pm, p1, depth + 1, piece);
+    }
+}
+
+/// Adaptive Gauss quadrature over the arc phi in [p0, p1] of f(q, n_q) ds.
+#[allow(clippy::too_many_arguments)]
+fn arc_adaptive<T, F>(x: Vec2, c: Vec2, r: Real, p0: Real, p1: Real, depth: u32, f: &F, acc: &mut T)
+where
+    T: std::ops::AddAssign,
+    F: Fn(Vec2, Vec2, Real) -> T,
+{
+    arc_pieces(x, c, r, p0, p1, depth, &mut |em, span, len, g| {
         for (&gx, &gw) in g.x.iter().zip(&g.w) {
-            let e = turn(em, (p1 - p0) * (gx - 0.5));
+            let e = turn(em, span * (gx - 0.5));
             *acc += f(c + e * r, -e, gw * len);
         }
-    } else {
-        arc_adaptive(x, c, r, p0, pm, depth + 1, f, acc);
-        arc_adaptive(x, c, r, pm, p1, depth + 1, f, acc);
-    }
+    });
 }
 
 /// The points of [`arc_adaptive`]'s rule, in its order: each as the direction `(ex, ey)` of its
 /// piece's middle, its angle `d` from it and its weight `w ds`, appended to `leaves`.
 #[allow(clippy::too_many_arguments)]
 fn arc_leaves(x: Vec2, c: Vec2, r: Real, p0: Real, p1: Real, depth: u32, leaves: &mut Leaves) {
-    let pm = 0.5 * (p0 + p1);
-    let em = unit(pm);
-    let qm = c + em * r;
-    let len = r * (p1 - p0);
-    let dist = (x - qm).norm();
-    if dist > 1.6 * len || depth >= 40 {
-        let g = rule([3, 4, 8][far_rule(dist, len)]);
+    arc_pieces(x, c, r, p0, p1, depth, &mut |em, span, len, g| {
         for (&gx, &gw) in g.x.iter().zip(&g.w) {
             leaves.ex.push(em.x);
             leaves.ey.push(em.y);
-            leaves.d.push((p1 - p0) * (gx - 0.5));
+            leaves.d.push(span * (gx - 0.5));
             leaves.w.push(gw * len);
         }
-    } else {
-        arc_leaves(x, c, r, p0, pm, depth + 1, leaves);
-        arc_leaves(x, c, r, pm, p1, depth + 1, leaves);
-    }
+    });
 }
 
 /// The points of an adaptive rule over an arc ([`arc_leaves`]) and their kernels.
