@@ -2437,11 +2437,7 @@ impl Bvp {
                 x.get(0..nb + nf, ..),
                 1.0,
             ),
-            BodyPhi::Split {
-                fixed,
-                direct,
-                inner,
-            } => {
+            BodyPhi::Split { fixed, .. } => {
                 let mv = &fixed.moving;
                 let sc = Mat::<Real>::from_fn(nb + mv.len(), k, |i, c| {
                     if i < nb {
@@ -2450,37 +2446,46 @@ impl Bvp {
                         x[(nb + mv[i - nb], c)]
                     }
                 });
-                direct.times_into(sc.as_ref(), phi.as_mut(), Accum::Replace, 1.0);
                 let v = f.expect("the far field's solve gives the fixed sources' coefficients");
-                inner.times_into(v, phi.as_mut(), Accum::Add, 1.0);
+                self.split_potential(sc.as_ref(), v, phi.as_mut());
             }
         }
         phi
     }
 
-    /// The changing strengths `x_c` (body panels, then the moving nodes) of deferred
-    /// solutions, and their pending fixed strengths `y` with a row for C.
-    fn deferred_parts(&self, fixed: &FixedPart, ds: &[&Deferred]) -> (Mat<Real>, Mat<Real>) {
-        let nb = self.nb;
-        let (mv, fx) = (&fixed.moving, &fixed.fixed);
-        let xc = Mat::<Real>::from_fn(nb + mv.len(), ds.len(), |i, c| {
+    /// phi on the body, without C, from the changing strengths `sc` (body panels, then the
+    /// moving nodes) and the fixed sources' coefficients of the expansion `f`, into `phi`
+    /// ([`BodyPhi::Split`]).
+    fn split_potential(
+        &self,
+        sc: MatRef<'_, Real>,
+        f: MatRef<'_, Real>,
+        mut phi: MatMut<'_, Real>,
+    ) {
+        let BodyPhi::Split { direct, inner, .. } = &self.body_phi else {
+            unreachable!("the potential from the expansion needs its split operator");
+        };
+        direct.times_into(sc, phi.as_mut(), Accum::Replace, 1.0);
+        inner.times_into(f, phi, Accum::Add, 1.0);
+    }
+
+    /// The changing strengths `x_c` (body panels, then the moving nodes) of deferred solutions.
+    fn changing_strengths(&self, fixed: &FixedPart, ds: &[&Deferred]) -> Mat<Real> {
+        let (nb, mv) = (self.nb, &fixed.moving);
+        Mat::<Real>::from_fn(nb + mv.len(), ds.len(), |i, c| {
             if i < nb {
                 ds[c].sigma[i]
             } else {
                 ds[c].sources[mv[i - nb]]
             }
-        });
-        let y = Mat::<Real>::from_fn(fx.len() + 1, ds.len(), |k, c| {
-            fx.get(k).map_or(0.0, |&i| ds[c].sources[i])
-        });
-        (xc, y)
+        })
     }
 
     /// The potential at the body panel midpoints of deferred solutions (of this system, or
     /// linear combinations of them), in one product per operator: the arithmetic of
     /// [`Bvp::solve`] for as many problems.
     pub fn body_of(&self, ds: &[&Deferred]) -> Vec<Vec<Real>> {
-        let (nb, nf) = (self.nb, self.nf);
+        let nb = self.nb;
         let pending: Vec<&Vec<Real>> = ds
             .iter()
             .filter_map(|d| match &d.part {
@@ -2504,20 +2509,11 @@ impl Bvp {
         else {
             unreachable!("only a system with the far field defers");
         };
-        let (xc, _) = self.deferred_parts(fixed, ds);
+        let xc = self.changing_strengths(fixed, ds);
         let mut f = Mat::<Real>::from_fn(Expansion::TERMS, ds.len(), |a, c| pending[c][a]);
         p.times_into(xc.as_ref(), f.as_mut(), Accum::Add, -1.0);
-        // The strengths in the order of the unknowns (the fixed ones are not read).
-        let x = Mat::<Real>::from_fn(nb + nf + self.nc, ds.len(), |i, c| {
-            if i < nb {
-                ds[c].sigma[i]
-            } else if i < nb + nf {
-                ds[c].sources[i - nb]
-            } else {
-                ds[c].constant
-            }
-        });
-        let phi = self.body_potential(x.as_ref(), Some(f.as_ref()));
+        let mut phi = Mat::<Real>::zeros(nb, ds.len());
+        self.split_potential(xc.as_ref(), f.as_ref(), phi.as_mut());
         (0..ds.len())
             .map(|c| (0..nb).map(|i| phi[(i, c)] + ds[c].constant).collect())
             .collect()
@@ -2534,7 +2530,11 @@ impl Bvp {
         let Factors::Schur { fixed, w, .. } = &self.factors else {
             unreachable!("only a partitioned system defers");
         };
-        let (xc, mut y) = self.deferred_parts(fixed, &[d]);
+        let xc = self.changing_strengths(fixed, &[d]);
+        let fx = &fixed.fixed;
+        let mut y = Mat::<Real>::from_fn(fx.len() + 1, 1, |k, _| {
+            fx.get(k).map_or(0.0, |&i| sources[i])
+        });
         w.sub_times(fixed, self.nb, xc.as_ref(), y.as_mut());
         for (k, &i) in fixed.fixed.iter().enumerate() {
             sources[i] = y[(k, 0)];
