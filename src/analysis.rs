@@ -140,6 +140,9 @@ pub fn forced_coefficients(
     periods: usize,
     steps_per_period: usize,
 ) -> Result<Coefficients> {
+    // The configuration as given first, so that an invalid frequency is named, not the step
+    // derived from it.
+    config.validate()?;
     let m = config.motion[forced.index()];
     if m.mode != MotionMode::Harmonic || m.amplitude <= 0.0 {
         return Err(Error::parameter(

@@ -173,6 +173,32 @@ fn bad_options_fail_with_a_message() {
             ],
             "growing mode",
         ),
+        // A frequency out of range is named as the user's parameter, not as the time step
+        // derived from it.
+        (
+            vec![
+                "coefficients",
+                "--dof",
+                "heave",
+                "--amplitude",
+                "0.1",
+                "--sigma",
+                "-1",
+            ],
+            "motion.heave.frequency",
+        ),
+        (
+            vec![
+                "simulate",
+                "--dof",
+                "sway",
+                "--amplitude",
+                "0.1",
+                "--sigma",
+                "1e-6",
+            ],
+            "motion.sway.frequency",
+        ),
     ] {
         let (code, _, err) = accpot(&args);
         assert_ne!(code, 0, "{args:?}");

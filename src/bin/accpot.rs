@@ -322,6 +322,9 @@ fn coefficients(o: &Options) -> Result<String> {
 }
 
 fn simulate(o: &Options) -> Result<String> {
+    // The configuration as given first, so that an invalid frequency is named, not the step
+    // derived from it.
+    o.config.validate()?;
     let mut cfg = o.config.clone();
     let sigma = Dof::ALL
         .iter()
