@@ -357,6 +357,51 @@ fn spectrum(d: &Mat<Real>) -> Vec<(Real, Real)> {
 /// three meshes (docs/method.md, Free-surface grid next to the body).
 const FIRST_NODE_CLEARANCE: Real = 0.25;
 
+/// Whether the prescribed heave (without roll) takes a section that pierces the free surface at
+/// rest out of the model, a wetted surface cut at z = 0: a heave that lifts the lowest point out
+/// of the water or takes the highest under. The run stops at the step that meets it; a coarse
+/// step may first meet a free-surface iteration that does not converge, whose error then says
+/// this too.
+fn heave_leaving_the_model(config: &Config, section: &Section) -> Option<String> {
+    let (heave, roll) = (
+        config.motion[Dof::Heave.index()],
+        config.motion[Dof::Roll.index()],
+    );
+    if !config.fluid.free_surface
+        || heave.mode != MotionMode::Harmonic
+        || roll.mode != MotionMode::Fixed
+        || roll.initial_position != 0.0
+    {
+        return None;
+    }
+    let (lowest, highest) = section.vertical_extent_at_rest();
+    if !(lowest < 0.0 && highest > 0.0) {
+        return None;
+    }
+    let x0 = heave.initial_position;
+    let (up, down) = (x0 + heave.amplitude, x0 - heave.amplitude);
+    let amplitude = format!(
+        "motion.heave.amplitude = {}{}",
+        heave.amplitude,
+        if x0 == 0.0 {
+            String::new()
+        } else {
+            format!(" from motion.heave.initial_position = {x0}")
+        }
+    );
+    if up >= -lowest {
+        Some(format!(
+            "{amplitude} lifts the section's lowest point (z = {lowest:.4} m at rest) out of the water"
+        ))
+    } else if down <= -highest {
+        Some(format!(
+            "{amplitude} takes the section's highest point (z = {highest:.4} m at rest) under the free surface"
+        ))
+    } else {
+        None
+    }
+}
+
 /// Newton corrections go on until one is this fraction of the first (at least two, at most
 /// NEWTON_MAX_ITERATIONS; not reaching it stops the step with an error).
 const NEWTON_GAIN: Real = 0.01;
@@ -1590,8 +1635,12 @@ impl Simulation {
         if let ([first, ..], [.., a, b]) = (&corrections[..], &corrections[..])
             && b > &(NEWTON_GAIN * first)
         {
+            let beyond = heave_leaving_the_model(&self.config, &self.section)
+                .map_or_else(String::new, |why| {
+                    format!("; but {why}, where any run of this motion stops")
+                });
             return Err(Error::numerical(format!(
-                "at t = {t1:.6} s the free-surface iteration does not converge at the step {h:.6} s (corrections {first:.3e} ... {a:.3e}, {b:.3e} in {} iterations): the free-surface operator is too far from the one frozen at the initial pose (a large motion, or Kang's body-frame conditions in rotation) for this step; reduce solver.step",
+                "at t = {t1:.6} s the free-surface iteration does not converge at the step {h:.6} s (corrections {first:.3e} ... {a:.3e}, {b:.3e} in {} iterations): the free-surface operator is too far from the one frozen at the initial pose (a large motion, or Kang's body-frame conditions in rotation) for this step; reduce solver.step{beyond}",
                 corrections.len(),
             )));
         }

@@ -301,3 +301,33 @@ fn motions_that_leave_the_model_are_reported() {
     let mut s = Simulation::new(coarse(0.9 * R, PI)).unwrap();
     s.step_to(period()).unwrap();
 }
+
+#[test]
+fn a_coarse_step_that_fails_before_the_body_leaves_the_water_says_it_would() {
+    // The circle at the defaults heaved at 1 rad/s with T/20 and the default ramp: at 1.2 R the
+    // free-surface iteration stops converging before the circle leaves the water, and the error
+    // says where the motion goes besides pointing at the step; at 0.9 R (which a finer step runs
+    // through) the iteration fails too, and the error does not say it.
+    let run = |amplitude: f64| {
+        let mut c = Config::default();
+        c.motion[1].amplitude = amplitude;
+        c.motion[1].frequency = 1.0;
+        c.solver.step = 2.0 * PI / 20.0;
+        let h = c.solver.step;
+        let mut s = Simulation::new(c).unwrap();
+        let e = (1..=60)
+            .find_map(|k| s.step_to(k as f64 * h).err())
+            .expect("the run stops");
+        println!("{amplitude} m: {e}");
+        assert_eq!(e.kind(), ErrorKind::Numerical);
+        assert!(e.to_string().contains("does not converge"), "{e}");
+        e.to_string()
+    };
+    let m = run(1.2 * R);
+    assert!(
+        m.contains("motion.heave.amplitude = 12 lifts the section's lowest point (z = -10.0000 m at rest) out of the water"),
+        "{m}"
+    );
+    let m = run(0.9 * R);
+    assert!(!m.contains("out of the water"), "{m}");
+}

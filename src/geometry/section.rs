@@ -255,6 +255,19 @@ impl Section {
         }
     }
 
+    /// The lowest and the highest z of the contour at rest, in earth axes \[m].
+    pub fn vertical_extent_at_rest(&self) -> (Real, Real) {
+        let z0 = self.origin_at_rest.y;
+        match &self.curve {
+            Curve::Circle { radius } => (z0 - radius, z0 + radius),
+            Curve::Polygon { vertices, .. } => vertices
+                .iter()
+                .fold((Real::INFINITY, Real::NEG_INFINITY), |(lo, hi), v| {
+                    (lo.min(z0 + v.y), hi.max(z0 + v.y))
+                }),
+        }
+    }
+
     /// Arclength positions of the polygon's vertices (empty for the circle).
     pub fn vertices_s(&self) -> Vec<Real> {
         match &self.curve {
@@ -362,6 +375,19 @@ fn first_self_intersection(v: &[Vec2]) -> Option<(usize, usize)> {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn vertical_extent_at_rest_of_a_circle_and_a_box() {
+        // A circle whose centre sits 3 m below the waterline, a box of draft 4 and freeboard 1.
+        assert_eq!(
+            Section::circle(2.0, 3.0).vertical_extent_at_rest(),
+            (-5.0, -1.0)
+        );
+        assert_eq!(
+            Section::rectangle(6.0, 4.0, 1.0).vertical_extent_at_rest(),
+            (-4.0, 1.0)
+        );
+    }
 
     #[test]
     fn circle_frame() {
