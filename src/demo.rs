@@ -99,7 +99,7 @@ pub fn run(dir: &Path) -> Result<String> {
             y_label: "heave [m]",
             x_label: "time [s]",
             series: vec![Series {
-                label: "body.heave.position",
+                label: "heave position (ramped in)",
                 x: &t,
                 y: &x,
             }],

@@ -95,10 +95,15 @@ pub fn draw(path: &Path, width: u32, height: u32, cols: usize, panels: &[Panel])
             .y_label_area_size(64)
             .build_cartesian_2d(x0..x1, y0..y1)
             .map_err(err)?;
+        let (xs, ys) = (x1 - x0, y1 - y0);
+        let x_tick = move |v: &f64| tick_label(*v, xs);
+        let y_tick = move |v: &f64| tick_label(*v, ys);
         chart
             .configure_mesh()
             .x_desc(panel.x_label)
             .y_desc(panel.y_label)
+            .x_label_formatter(&x_tick)
+            .y_label_formatter(&y_tick)
             .label_style(("sans-serif", 13))
             .draw()
             .map_err(err)?;
@@ -127,4 +132,42 @@ pub fn draw(path: &Path, width: u32, height: u32, cols: usize, panels: &[Panel])
     }
     root.present().map_err(err)?;
     Ok(())
+}
+
+/// A tick value on an axis spanning `range`, with the decimals a tenth of the range needs; a
+/// value that is zero to round-off is written 0 (not -0.0).
+fn tick_label(v: f64, range: f64) -> String {
+    let step = range / 10.0;
+    let decimals = if step > 0.0 && step.is_finite() {
+        (-step.log10().floor()).clamp(0.0, 12.0) as usize
+    } else {
+        3
+    };
+    let v = if v.abs() < 1e-9 * range { 0.0 } else { v };
+    let s = format!("{v:.decimals$}");
+    // A negative value that rounds to zero.
+    if s.trim_start_matches('-')
+        .chars()
+        .all(|c| c == '0' || c == '.')
+    {
+        s.trim_start_matches('-').to_string()
+    } else {
+        s
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::tick_label;
+
+    #[test]
+    fn tick_labels_carry_the_decimals_of_the_range_and_no_negative_zero() {
+        assert_eq!(tick_label(0.08, 0.22), "0.08");
+        assert_eq!(tick_label(-0.1, 0.22), "-0.10");
+        assert_eq!(tick_label(-1.4e-17, 0.25), "0.00");
+        assert_eq!(tick_label(-0.001, 0.25), "0.00");
+        assert_eq!(tick_label(30.0, 70.0), "30");
+        assert_eq!(tick_label(25.0, 27.5), "25");
+        assert_eq!(tick_label(2.5, 5.0), "2.5");
+    }
 }
