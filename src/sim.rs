@@ -361,7 +361,7 @@ const FIRST_NODE_CLEARANCE: Real = 0.25;
 /// rest out of the model, a wetted surface cut at z = 0: a heave that lifts the lowest point out
 /// of the water or takes the highest under. The run stops at the step that meets it; a coarse
 /// step may first meet a free-surface iteration that does not converge, whose error then says
-/// this too.
+/// this instead of pointing at the step.
 fn heave_leaving_the_model(config: &Config, section: &Section) -> Option<String> {
     let (heave, roll) = (
         config.motion[Dof::Heave.index()],
@@ -1635,12 +1635,13 @@ impl Simulation {
         if let ([first, ..], [.., a, b]) = (&corrections[..], &corrections[..])
             && b > &(NEWTON_GAIN * first)
         {
-            let beyond = heave_leaving_the_model(&self.config, &self.section)
-                .map_or_else(String::new, |why| {
-                    format!("; but {why}, where any run of this motion stops")
-                });
+            // A smaller step would only postpone a motion that leaves the model.
+            let cure = heave_leaving_the_model(&self.config, &self.section).map_or_else(
+                || "reduce solver.step".to_string(),
+                |why| format!("{why}, where any run of this motion stops: reduce the motion"),
+            );
             return Err(Error::numerical(format!(
-                "at t = {t1:.6} s the free-surface iteration does not converge at the step {h:.6} s (corrections {first:.3e} ... {a:.3e}, {b:.3e} in {} iterations): the free-surface operator is too far from the one frozen at the initial pose (a large motion, or Kang's body-frame conditions in rotation) for this step; reduce solver.step{beyond}",
+                "at t = {t1:.6} s the free-surface iteration does not converge at the step {h:.6} s (corrections {first:.3e} ... {a:.3e}, {b:.3e} in {} iterations): the free-surface operator is too far from the one frozen at the initial pose (a large motion, or Kang's body-frame conditions in rotation) for this step; {cure}",
                 corrections.len(),
             )));
         }

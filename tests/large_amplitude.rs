@@ -306,8 +306,9 @@ fn motions_that_leave_the_model_are_reported() {
 fn a_coarse_step_that_fails_before_the_body_leaves_the_water_says_it_would() {
     // The circle at the defaults heaved at 1 rad/s with T/20 and the default ramp: at 1.2 R the
     // free-surface iteration stops converging before the circle leaves the water, and the error
-    // says where the motion goes besides pointing at the step; at 0.9 R (which a finer step runs
-    // through) the iteration fails too, and the error does not say it.
+    // says where the motion goes instead of pointing at the step (a smaller one would only
+    // postpone the end); at 0.9 R (which a finer step runs through) the iteration fails too, and
+    // the error points at the step.
     let run = |amplitude: f64| {
         let mut c = Config::default();
         c.motion[1].amplitude = amplitude;
@@ -325,9 +326,14 @@ fn a_coarse_step_that_fails_before_the_body_leaves_the_water_says_it_would() {
     };
     let m = run(1.2 * R);
     assert!(
-        m.contains("motion.heave.amplitude = 12 lifts the section's lowest point (z = -10.0000 m at rest) out of the water"),
+        m.contains("motion.heave.amplitude = 12 lifts the section's lowest point (z = -10.0000 m at rest) out of the water")
+            && m.contains("reduce the motion")
+            && !m.contains("solver.step"),
         "{m}"
     );
     let m = run(0.9 * R);
-    assert!(!m.contains("out of the water"), "{m}");
+    assert!(
+        !m.contains("out of the water") && m.contains("reduce solver.step"),
+        "{m}"
+    );
 }
