@@ -204,7 +204,7 @@ impl AccpotSim {
         let v = Table::get()
             .by_name(name)
             .ok_or_else(|| invalid(format!("unknown parameter `{name}`")))?;
-        let Binding::Param(p) = v.binding else {
+        let (Binding::Param(p) | Binding::ItemNumber(p)) = v.binding else {
             return Err(invalid(format!("`{name}` is not a parameter")));
         };
         let value = match (v.kind, value) {

@@ -450,7 +450,7 @@ impl Instance {
         for v in vars {
             out.push(match v.binding {
                 Binding::Time => Value::Real(self.time),
-                Binding::Param(p) => p.get(&self.config),
+                Binding::Param(p) | Binding::ItemNumber(p) => p.get(&self.config),
                 Binding::Input(f) => Value::Real(f.get(&self.inputs)),
                 Binding::Output(o) => Value::Real(o.get(self.sim()?.outputs())),
             });
@@ -466,7 +466,7 @@ impl Instance {
         for (&vr, value) in vrs.iter().zip(values) {
             let v = self.lookup(vr, access)?;
             match v.binding {
-                Binding::Param(p) => {
+                Binding::Param(p) | Binding::ItemNumber(p) => {
                     if !matches!(self.mode, Mode::Instantiated | Mode::InitializationMode) {
                         return Err(order(format!(
                             "parameter `{}` is fixed: it can only be set before the end of initialization",
@@ -977,6 +977,29 @@ mod tests {
                 .is_none()
         );
         assert!(i.call("fmi2Reset", Call::Reset, |i| i.reset()).is_some());
+    }
+
+    /// An enumeration's Integer twin and the enumeration are one setting: set through either,
+    /// read the same through both; a number outside the items is refused naming the twin.
+    #[test]
+    fn an_item_number_sets_its_enumeration() {
+        let (mut i, _) = instance();
+        let t = Table::get();
+        let vr = |n: &str| t.by_name(n).unwrap().vr;
+        let (mode, number) = (vr("motion.heave.mode"), vr("motion.heave.mode_number"));
+        let read = |i: &mut Instance| i.get(&[mode, number], Access::Fmi2Integer).unwrap();
+        i.set(&[number], vec![Value::Integer(4)], Access::Fmi2Integer)
+            .unwrap();
+        assert_eq!(i.config.motion[1].mode, crate::config::MotionMode::Free);
+        assert_eq!(read(&mut i), vec![Value::Integer(4); 2]);
+        i.set(&[mode], vec![Value::Integer(3)], Access::Fmi2Integer)
+            .unwrap();
+        assert_eq!(read(&mut i), vec![Value::Integer(3); 2]);
+        let e = i
+            .set(&[number], vec![Value::Integer(5)], Access::Fmi2Integer)
+            .unwrap_err();
+        assert!(e.message().contains("motion.heave.mode_number"), "{e}");
+        assert_eq!(read(&mut i), vec![Value::Integer(3); 2]);
     }
 
     #[test]

@@ -500,6 +500,10 @@ pub enum Binding {
     Time,
     /// A parameter.
     Param(Param),
+    /// An enumeration parameter read and written as its item number through an Integer
+    /// variable, for masters that skip enumeration variables (libcosim, Ecos): the same setting
+    /// as the enumeration variable of [`Param`], under a second name.
+    ItemNumber(Param),
     /// An input.
     Input(InputField),
     /// An output.
@@ -534,7 +538,7 @@ impl Variable {
     /// The start value: parameters from [`Config::default`], inputs 0, outputs and time none.
     pub fn start(&self) -> Option<Value> {
         match self.binding {
-            Binding::Param(p) => Some(p.get(&Config::default())),
+            Binding::Param(p) | Binding::ItemNumber(p) => Some(p.get(&Config::default())),
             Binding::Input(_) => Some(Value::Real(0.0)),
             _ => None,
         }
@@ -931,6 +935,46 @@ fn build() -> Table {
         "Wetted surface at the waterline: exact (cut at z = 0, the default) or fixed_panels (panels fixed to the body, switched on while their middle is below z = 0; forces jump when one switches)",
         Param::Waterline,
     );
+    // Every enumeration parameter again as an Integer of its item number: libcosim and Ecos
+    // skip enumeration variables, and without these their users could not choose the shape,
+    // the formulation, the motion modes or the waterline.
+    let mut enumerations = vec![
+        ("section.shape".to_string(), EnumType::Shape, Param::Shape),
+        (
+            "solver.formulation".to_string(),
+            EnumType::Formulation,
+            Param::Formulation,
+        ),
+    ];
+    for d in Dof::ALL {
+        let name = format!("motion.{}.mode", d.name());
+        enumerations.push((name, EnumType::MotionMode, Param::Mode(d.index())));
+    }
+    enumerations.push((
+        "mesh.waterline".into(),
+        EnumType::Waterline,
+        Param::Waterline,
+    ));
+    for (name, ty, p) in enumerations {
+        let items: Vec<String> = ty
+            .items()
+            .iter()
+            .enumerate()
+            .map(|(k, item)| format!("{} {item}", k + 1))
+            .collect();
+        b.add(
+            format!("{name}_number"),
+            Integer,
+            Causality::Parameter,
+            None,
+            (Some(1.0), Some(ty.items().len() as f64)),
+            format!(
+                "{name} by its item number ({}), for masters that skip enumerations (libcosim, Ecos): the same parameter",
+                items.join(", ")
+            ),
+            Binding::ItemNumber(p),
+        );
+    }
 
     let none = (None, None);
     for d in Dof::ALL {
@@ -1227,6 +1271,37 @@ mod tests {
             assert!(v.min.is_none_or(|m| x >= m), "{}", v.name);
             assert!(v.max.is_none_or(|m| x <= m), "{}", v.name);
         }
+    }
+
+    /// Each enumeration parameter has an Integer twin `<name>_number` bound to the same setting,
+    /// with the item numbers as its range and the same start.
+    #[test]
+    fn every_enumeration_has_an_integer_twin_for_the_same_setting() {
+        let t = Table::get();
+        let mut twins = 0;
+        for v in &t.variables {
+            if let (Kind::Enumeration(e), Binding::Param(p)) = (v.kind, v.binding) {
+                let twin = t
+                    .by_name(&format!("{}_number", v.name))
+                    .unwrap_or_else(|| panic!("no Integer twin of {}", v.name));
+                assert_eq!(twin.kind, Kind::Integer, "{}", twin.name);
+                assert_eq!(twin.binding, Binding::ItemNumber(p), "{}", twin.name);
+                assert_eq!(twin.causality, Causality::Parameter, "{}", twin.name);
+                assert_eq!(
+                    (twin.min, twin.max),
+                    (Some(1.0), Some(e.items().len() as f64))
+                );
+                assert_eq!(twin.start(), v.start(), "{}", twin.name);
+                twins += 1;
+            }
+        }
+        let bound = t
+            .variables
+            .iter()
+            .filter(|v| matches!(v.binding, Binding::ItemNumber(_)))
+            .count();
+        assert_eq!(bound, twins);
+        assert_eq!(twins, 6);
     }
 
     #[test]

@@ -2,8 +2,9 @@
 
 Run as a separate process by test_masters.py, so that a crash of a master cannot take the test
 session down: `python masters.py libcosim CASE_DIR STOP STEP NAME...` (CASE_DIR holds
-OspSystemStructure.xml, accpot.fmu and accpot_OspModelDescription.xml) or
-`python masters.py ecos FMU STOP STEP NAME...`. Both set section.radius = 9.5.
+OspSystemStructure.xml, which sets the parameters, accpot.fmu and
+accpot_OspModelDescription.xml) or `python masters.py ecos FMU PARAMS STOP STEP NAME...` (PARAMS
+a JSON object of parameter values).
 """
 
 import json
@@ -39,12 +40,12 @@ def libcosim(case_dir, stop, step, names):
     return result
 
 
-def ecos(fmu, stop, step, names):
+def ecos(fmu, params, stop, step, names):
     from ecospy import EcosSimulation, EcosSimulationStructure
 
     ss = EcosSimulationStructure()
     ss.add_model("hydro", fmu)
-    ss.add_parameter_set("p", {"hydro::section.radius": 9.5})
+    ss.add_parameter_set("p", {f"hydro::{k}": v for k, v in json.loads(params).items()})
     n_steps = int(round(stop / step))
     with EcosSimulation(structure=ss, step_size=step) as sim:
         sim.init(parameter_set="p")
@@ -55,6 +56,11 @@ def ecos(fmu, stop, step, names):
 
 
 if __name__ == "__main__":
-    which, path, stop, step, *names = sys.argv[1:]
-    run = {"libcosim": libcosim, "ecos": ecos}[which]
-    print("RESULT " + json.dumps(run(path, float(stop), float(step), names)))
+    which, path, *rest = sys.argv[1:]
+    if which == "libcosim":
+        stop, step, *names = rest
+        result = libcosim(path, float(stop), float(step), names)
+    else:
+        params, stop, step, *names = rest
+        result = ecos(path, params, float(stop), float(step), names)
+    print("RESULT " + json.dumps(result))
