@@ -14,6 +14,7 @@ NS = 1_000_000_000
 
 
 def libcosim(case_dir, stop, step, names):
+    """NAME is `variable` (of the simulator `hydro`) or `simulator:variable`."""
     from fmpy import read_model_description
     from libcosimpy.CosimEnums import CosimVariableType
     from libcosimpy.CosimExecution import CosimExecution
@@ -24,17 +25,21 @@ def libcosim(case_dir, stop, step, names):
     md = read_model_description(f"{case_dir}/accpot.fmu")
     vr = {v.name: v.valueReference for v in md.modelVariables}
     ex = CosimExecution.from_osp_config_file(osp_path=case_dir)
-    i = ex.slave_index_from_instance_name("hydro")
-    assert i is not None, "no slave named hydro"
+    series = []
+    for n in names:
+        sim, var = n.split(":") if ":" in n else ("hydro", n)
+        i = ex.slave_index_from_instance_name(sim)
+        assert i is not None, f"no simulator named {sim}"
+        series.append((n, i, vr[var]))
     obs = CosimObserver.create_time_series()
     ex.add_observer(obs)
-    for n in names:
-        obs.start_time_series(i, vr[n], CosimVariableType.REAL)
+    for _, i, r in series:
+        obs.start_time_series(i, r, CosimVariableType.REAL)
     n_steps = int(round(stop / step))
     assert ex.simulate_until(int(round(stop * NS))), "simulate_until failed"
     result = {}
-    for n in names:
-        times, _steps, values = obs.time_series_real_samples(i, vr[n], from_step=0, sample_count=n_steps + 1)
+    for n, i, r in series:
+        times, _steps, values = obs.time_series_real_samples(i, r, from_step=0, sample_count=n_steps + 1)
         result["time"] = [t / NS for t in times]
         result[n] = [float(x) for x in values]
     return result

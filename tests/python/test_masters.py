@@ -90,6 +90,106 @@ def test_libcosim_chooses_the_motion_mode_by_its_item_number(tmpdir_path):
     assert moved > 1e-2, moved
 
 
+COUPLED_SYSTEM = """<?xml version="1.0" encoding="UTF-8"?>
+<OspSystemStructure xmlns="http://opensimulationplatform.com/MSMI/OSPSystemStructure" version="0.1">
+  <StartTime>0.0</StartTime>
+  <BaseStepSize>{step}</BaseStepSize>
+  <Algorithm>fixedStep</Algorithm>
+  <Simulators>
+    <Simulator name="vessel" source="accpot.fmu"/>
+    <Simulator name="hydro" source="accpot.fmu">
+      <InitialValues>
+        <InitialValue variable="motion.heave.mode_number"><Integer value="3"/></InitialValue>
+      </InitialValues>
+    </Simulator>
+  </Simulators>
+  <Connections>
+{connections}
+  </Connections>
+</OspSystemStructure>
+"""
+MOTION = ["position", "velocity", "acceleration"]
+COUPLED = ["force.heave.total", "force.heave.memory", "impulsive_added_mass.heave_heave", "body.heave.acceleration"]
+
+
+def jacobi_in_fmpy(stop, step):
+    """What libcosim's fixed-step algorithm does, by hand in fmpy: `vessel` in the default
+    harmonic heave, `hydro` in input mode; after every step the vessel's motion goes to the hydro
+    instance's inputs, and the outputs are read between the step and that transfer."""
+    from fmpy import extract, read_model_description
+    from fmpy.fmi2 import FMU2Slave
+
+    md = read_model_description(FMU2)
+    vr = {v.name: v.valueReference for v in md.modelVariables}
+    unzipped = extract(FMU2)
+    sims = {}
+    for name in ("vessel", "hydro"):
+        f = FMU2Slave(guid=md.guid, unzipDirectory=unzipped, modelIdentifier=md.coSimulation.modelIdentifier,
+                      instanceName=name)
+        f.instantiate()
+        f.setupExperiment(startTime=0.0)
+        f.enterInitializationMode()
+        sims[name] = f
+    sims["hydro"].setInteger([vr["motion.heave.mode_number"]], [3])
+    source = [vr[f"body.heave.{m}"] for m in MOTION]
+    target = [vr[f"input.heave.{m}"] for m in MOTION]
+    for f in sims.values():
+        f.exitInitializationMode()
+    sims["hydro"].setReal(target, sims["vessel"].getReal(source))
+    names = [f"{s}:{n}" for s in sims for n in COUPLED]
+    out = {n: [] for n in names}
+
+    def read():
+        for n in names:
+            s, v = n.split(":")
+            out[n].append(sims[s].getReal([vr[v]])[0])
+
+    read()
+    for k in range(int(round(stop / step))):
+        for f in sims.values():
+            f.doStep(currentCommunicationPoint=k * step, communicationStepSize=step)
+        read()
+        sims["hydro"].setReal(target, sims["vessel"].getReal(source))
+    for f in sims.values():
+        f.terminate()
+        f.freeInstance()
+    shutil.rmtree(unzipped, ignore_errors=True)
+    return {n: np.array(v) for n, v in out.items()}
+
+
+def test_libcosim_drives_an_input_mode_instance_from_another_and_the_memory_force_couples_it(tmpdir_path):
+    """Two instances in OSP: the vessel's forced heave drives the hydro instance in input mode
+    (chosen by its mode number). libcosim gives what the same fixed-step master gives by hand in
+    fmpy, to 1e-12; and the host-side force F* - M* a, from the hydro instance's memory force and
+    impulsive added mass with the vessel's own acceleration, is the vessel's force to 1e-3 of its
+    range, while the total force as transferred carries the acceleration held over the step."""
+    stop, step = 4.0, 0.05
+    shutil.copy(FMU2, tmpdir_path)
+    shutil.copy(OSP_MD, tmpdir_path)
+    connections = "\n".join(
+        f'    <VariableConnection><Variable simulator="vessel" name="body.heave.{m}"/>'
+        f'<Variable simulator="hydro" name="input.heave.{m}"/></VariableConnection>'
+        for m in MOTION
+    )
+    with open(os.path.join(tmpdir_path, "OspSystemStructure.xml"), "w") as f:
+        f.write(COUPLED_SYSTEM.format(step=step, connections=connections))
+    names = [f"{s}:{n}" for s in ("vessel", "hydro") for n in COUPLED]
+    res = run_master("libcosim", tmpdir_path, repr(stop), repr(step), *names)
+    ref = jacobi_in_fmpy(stop, step)
+    n = len(res["time"])
+    assert n >= int(round(stop / step)), res["time"]
+    for name in names:
+        scale = max(1.0, float(np.max(np.abs(ref[name]))))
+        np.testing.assert_allclose(res[name], ref[name][:n], rtol=0, atol=1e-12 * scale, err_msg=name)
+    vessel = np.asarray(res["vessel:force.heave.total"])
+    span = float(np.ptp(vessel))
+    host = (np.asarray(res["hydro:force.heave.memory"])
+            - np.asarray(res["hydro:impulsive_added_mass.heave_heave"]) * np.asarray(res["vessel:body.heave.acceleration"]))
+    assert np.max(np.abs(host - vessel)) <= 1e-3 * span, (np.max(np.abs(host - vessel)), span)
+    lagged = np.max(np.abs(np.asarray(res["hydro:force.heave.total"]) - vessel))
+    assert lagged > 0.05 * span, (lagged, span)
+
+
 def test_ecos_runs_both_fmus_like_fmpy():
     # The radius as in the libcosim test, and the free decay through the motion mode's number.
     cases = [
