@@ -1,7 +1,8 @@
 <?xml version="1.0" encoding="utf-8" ?>
 <!-- OSP-IS view of accpot.fmu: the hydrodynamic side of a rigid-body bond. The body's velocity
-     comes in (input.<dof>.velocity, used where motion.<dof>.mode = input), the force per unit
-     length goes out; sway and heave along the earth-fixed axes, roll about the body origin. -->
+     comes in (input.<dof>.velocity, used where motion.<dof>.mode = input: in an
+     OspSystemStructure.xml, motion.<dof>.mode_number = 3), the force per unit length goes out;
+     sway and heave along the earth-fixed axes, roll about the body origin. -->
 <OspModelDescription xmlns="https://open-simulation-platform.com/OspModelDescription/1.0.0" version="1.0">
   <UnitDefinitions>
     <Unit name="N/m"><BaseUnit kg="1" s="-2"/></Unit>

@@ -527,31 +527,60 @@ fn documented_table() -> String {
             v.unit.map(|u| u.name).unwrap_or(""),
             b(v.min),
             b(v.max),
-            v.description.replace('|', "/")
+            v.description.replace('|', "\\|")
         ));
     }
     s
 }
 
-#[test]
-fn docs_list_every_parameter_range() {
+/// The input and output table of `docs/fmu.md`, generated from the variable table.
+fn documented_inputs_and_outputs() -> String {
+    let mut s = String::from("| variable | causality | unit | meaning |\n|---|---|---|---|\n");
+    for v in &Table::get().variables {
+        if !matches!(v.causality, Causality::Input | Causality::Output) {
+            continue;
+        }
+        s.push_str(&format!(
+            "| `{}` | {} | {} | {} |\n",
+            v.name,
+            v.causality.name(),
+            v.unit.map(|u| u.name).unwrap_or(""),
+            v.description.replace('|', "\\|")
+        ));
+    }
+    s
+}
+
+/// The text between `<!-- what: begin -->` and `<!-- what: end -->` in docs/fmu.md is `want`
+/// (with `ACCPOT_WRITE_DOCS` set, it is rewritten to it).
+fn check_generated_docs(what: &str, want: &str) {
     let path = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("docs/fmu.md");
     let text = std::fs::read_to_string(&path).unwrap();
-    let (begin, end) = ("<!-- parameters: begin -->\n", "<!-- parameters: end -->");
-    let want = documented_table();
-    let (a, b) = match (text.find(begin), text.find(end)) {
+    let begin = format!("<!-- {what}: begin -->\n");
+    let end = format!("<!-- {what}: end -->");
+    let (a, b) = match (text.find(&begin), text.find(&end)) {
         (Some(a), Some(b)) => (a + begin.len(), b),
-        _ => panic!("docs/fmu.md has no parameter table between {begin:?} and {end:?}"),
+        _ => panic!("docs/fmu.md has no {what} table between {begin:?} and {end:?}"),
     };
-    if text[a..b] != want {
+    if text[a..b] != *want {
         if std::env::var_os("ACCPOT_WRITE_DOCS").is_some() {
             std::fs::write(&path, format!("{}{want}{}", &text[..a], &text[b..])).unwrap();
         } else {
             panic!(
-                "the parameter table in docs/fmu.md is stale; rerun with ACCPOT_WRITE_DOCS=1 to rewrite it:\n{want}"
+                "the {what} table in docs/fmu.md is stale; rerun with ACCPOT_WRITE_DOCS=1 to rewrite it:\n{want}"
             );
         }
     }
+}
+
+#[test]
+fn docs_list_every_parameter_range() {
+    check_generated_docs("parameters", &documented_table());
+}
+
+#[test]
+fn docs_list_every_input_and_output() {
+    check_generated_docs("inputs and outputs", &documented_inputs_and_outputs());
 }
 
 #[test]
