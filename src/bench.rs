@@ -2,7 +2,7 @@
 //! LU factorisation, how the cost grows with the problem size, the real-time factor, the peak
 //! memory, the wall time of backward differencing over the acceleration potential at equal
 //! accuracy and the FMU in fmpy over the library. `accpot bench [--json]` and
-//! `cargo run --release --example bench` run them.
+//! `cargo bench` run them.
 //!
 //! Every figure is from one run. Steps and LUs are timed in five batches and the fastest batch
 //! is reported (other jobs on a shared machine only add time), in wall time and in the thread's

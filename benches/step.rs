@@ -4,7 +4,7 @@
 //! resolutions, the equal-accuracy cost of backward differencing and the FMU in fmpy over the
 //! library, measured in the same run. The same as `accpot bench`.
 //!
-//!     cargo run --release --example bench [-- --json]
+//!     cargo bench [-- --json]
 
 fn main() {
     let json = std::env::args().any(|a| a == "--json");
