@@ -2,13 +2,14 @@
 
 Run as a separate process by test_masters.py, so that a crash of a master cannot take the test
 session down: `python masters.py libcosim CASE_DIR STOP STEP NAME...` (CASE_DIR holds
-OspSystemStructure.xml, which sets the parameters, accpot.fmu and
-accpot_OspModelDescription.xml) or `python masters.py ecos FMU PARAMS STOP STEP NAME...` (PARAMS
+OspSystemStructure.xml, which names the FMUs and sets the parameters) or `python masters.py ecos FMU PARAMS STOP STEP NAME...` (PARAMS
 a JSON object of parameter values).
 """
 
 import json
+import os
 import sys
+from xml.etree import ElementTree
 
 NS = 1_000_000_000
 
@@ -22,7 +23,10 @@ def libcosim(case_dir, stop, step, names):
     from libcosimpy.CosimObserver import CosimObserver
 
     log_output_level(CosimLogLevel.WARNING)
-    md = read_model_description(f"{case_dir}/accpot.fmu")
+    # Every simulator of these cases is an accpot FMU: the first one's variables serve for all.
+    root = ElementTree.parse(os.path.join(case_dir, "OspSystemStructure.xml")).getroot()
+    source = next(e for e in root.iter() if e.tag.endswith("Simulator")).get("source")
+    md = read_model_description(os.path.join(case_dir, source))
     vr = {v.name: v.valueReference for v in md.modelVariables}
     ex = CosimExecution.from_osp_config_file(osp_path=case_dir)
     series = []

@@ -7,14 +7,16 @@ import os
 import shutil
 import subprocess
 import sys
+from xml.etree import ElementTree
 
 import numpy as np
 from fmpy import simulate_fmu
 
-from conftest import FMU2, FMU3, OSP_MD, STEP, STOP
+from conftest import FMU2, FMU3, OSP_MD, ROOT, STEP, STOP
 
 NAMES = ["force.heave.total", "force.heave.memory", "body.heave.position", "impulsive_added_mass.heave_heave"]
 HERE = os.path.dirname(__file__)
+OSP_EXAMPLE = os.path.join(ROOT, "examples", "osp")
 
 
 def run_master(*args):
@@ -90,24 +92,6 @@ def test_libcosim_chooses_the_motion_mode_by_its_item_number(tmpdir_path):
     assert moved > 1e-2, moved
 
 
-COUPLED_SYSTEM = """<?xml version="1.0" encoding="UTF-8"?>
-<OspSystemStructure xmlns="http://opensimulationplatform.com/MSMI/OSPSystemStructure" version="0.1">
-  <StartTime>0.0</StartTime>
-  <BaseStepSize>{step}</BaseStepSize>
-  <Algorithm>fixedStep</Algorithm>
-  <Simulators>
-    <Simulator name="vessel" source="accpot.fmu"/>
-    <Simulator name="hydro" source="accpot.fmu">
-      <InitialValues>
-        <InitialValue variable="motion.heave.mode_number"><Integer value="3"/></InitialValue>
-      </InitialValues>
-    </Simulator>
-  </Simulators>
-  <Connections>
-{connections}
-  </Connections>
-</OspSystemStructure>
-"""
 MOTION = ["position", "velocity", "acceleration"]
 COUPLED = ["force.heave.total", "force.heave.memory", "impulsive_added_mass.heave_heave", "body.heave.acceleration"]
 
@@ -157,24 +141,17 @@ def jacobi_in_fmpy(stop, step):
     return {n: np.array(v) for n, v in out.items()}
 
 
-def test_libcosim_drives_an_input_mode_instance_from_another_and_the_memory_force_couples_it(tmpdir_path):
-    """Two instances in OSP: the vessel's forced heave drives the hydro instance in input mode
-    (chosen by its mode number). libcosim gives what the same fixed-step master gives by hand in
-    fmpy, to 1e-12; and the host-side force F* - M* a, from the hydro instance's memory force and
+def test_libcosim_drives_an_input_mode_instance_from_another_and_the_memory_force_couples_it():
+    """examples/osp: the vessel's forced heave drives the hydro instance in input mode (chosen by
+    its mode number). libcosim gives what the same fixed-step master gives by hand in fmpy, to
+    1e-12; and the host-side force F* - M* a, from the hydro instance's memory force and
     impulsive added mass with the vessel's own acceleration, is the vessel's force to 1e-3 of its
     range, while the total force as transferred carries the acceleration held over the step."""
-    stop, step = 4.0, 0.05
-    shutil.copy(FMU2, tmpdir_path)
-    shutil.copy(OSP_MD, tmpdir_path)
-    connections = "\n".join(
-        f'    <VariableConnection><Variable simulator="vessel" name="body.heave.{m}"/>'
-        f'<Variable simulator="hydro" name="input.heave.{m}"/></VariableConnection>'
-        for m in MOTION
-    )
-    with open(os.path.join(tmpdir_path, "OspSystemStructure.xml"), "w") as f:
-        f.write(COUPLED_SYSTEM.format(step=step, connections=connections))
+    root = ElementTree.parse(os.path.join(OSP_EXAMPLE, "OspSystemStructure.xml")).getroot()
+    step = float(next(e for e in root.iter() if e.tag.endswith("BaseStepSize")).text)
+    stop = 80 * step
     names = [f"{s}:{n}" for s in ("vessel", "hydro") for n in COUPLED]
-    res = run_master("libcosim", tmpdir_path, repr(stop), repr(step), *names)
+    res = run_master("libcosim", OSP_EXAMPLE, repr(stop), repr(step), *names)
     ref = jacobi_in_fmpy(stop, step)
     n = len(res["time"])
     assert n >= int(round(stop / step)), res["time"]
