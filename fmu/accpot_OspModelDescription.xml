@@ -2,7 +2,9 @@
 <!-- OSP-IS view of accpot.fmu: the hydrodynamic side of a rigid-body bond. The body's velocity
      comes in (input.<dof>.velocity, used where motion.<dof>.mode = input: in an
      OspSystemStructure.xml, motion.<dof>.mode_number = 3), the force per unit length goes out;
-     sway and heave along the earth-fixed axes, roll about the body origin. -->
+     sway and heave along the earth-fixed axes, roll about the body origin. Input mode reads
+     input.<dof>.position and input.<dof>.acceleration as well: connect them beside the bond (an
+     unconnected input stays 0). -->
 <OspModelDescription xmlns="https://open-simulation-platform.com/OspModelDescription/1.0.0" version="1.0">
   <UnitDefinitions>
     <Unit name="N/m"><BaseUnit kg="1" s="-2"/></Unit>
