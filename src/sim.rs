@@ -252,6 +252,10 @@ pub struct Simulation {
     time: f64,
     inputs: Inputs,
     input_time: f64,
+    /// Degrees of freedom whose kinematic inputs were reported as inconsistent.
+    inconsistent_inputs: [bool; 3],
+    /// Warnings not yet taken by the host ([`Simulation::take_warnings`]).
+    warnings: Vec<String>,
     zeta: Vec<Real>,
     phi: Vec<Real>,
     d1: [Vec<Real>; 2],
@@ -482,6 +486,8 @@ impl Simulation {
             time: 0.0,
             inputs: Inputs::default(),
             input_time: 0.0,
+            inconsistent_inputs: [false; 3],
+            warnings: Vec::new(),
             zeta: vec![0.0; nf],
             phi: vec![0.0; nf],
             d1: [vec![0.0; nf], vec![0.0; nf]],
@@ -1038,7 +1044,74 @@ impl Simulation {
             self.input_time = old.1;
             return Err(e);
         }
+        self.check_kinematic_inputs(&old.0, old.1);
         Ok(())
+    }
+
+    /// Warnings since the last call (at most one per degree of freedom for inconsistent
+    /// kinematic inputs), oldest first. The simulation goes on with the inputs as given.
+    pub fn take_warnings(&mut self) -> Vec<String> {
+        std::mem::take(&mut self.warnings)
+    }
+
+    /// In input mode, the position, velocity and acceleration set at a later time than `before`
+    /// (set at `t0`) should be one motion: the change of the position is the Hermite integral
+    /// of the velocities and accelerations, `(v0 + v1) dt / 2 + (a0 - a1) dt^2 / 12`, and the
+    /// change of the velocity the trapezoidal integral of the accelerations (to (w dt)^2 / 12 of
+    /// it for a harmonic motion of frequency w). Where one differs from its integral by more
+    /// than half of the larger of the two, a warning names the inputs (once per degree of
+    /// freedom): an input left unconnected, or given in other units, makes forces of a motion
+    /// that is not the host's. Changes below 1e-6 of the section's height (or 1e-6 rad) are not
+    /// judged.
+    fn check_kinematic_inputs(&mut self, before: &Inputs, t0: f64) {
+        let dt = self.time - t0;
+        if dt <= 0.0 {
+            return;
+        }
+        let (lo, hi) = self.section.vertical_extent_at_rest();
+        let (a, b) = (before, &self.inputs);
+        for d in Dof::ALL {
+            let i = d.index();
+            if self.config.motion[i].mode != MotionMode::Input || self.inconsistent_inputs[i] {
+                continue;
+            }
+            let (floor, units) = match d {
+                Dof::Roll => (1e-6, ["rad", "rad/s", "rad/s2"]),
+                _ => (1e-6 * (hi - lo), ["m", "m/s", "m/s2"]),
+            };
+            let dx = b.position[i] - a.position[i];
+            let ix = 0.5 * (a.velocity[i] + b.velocity[i]) * dt
+                + (a.acceleration[i] - b.acceleration[i]) * dt * dt / 12.0;
+            // The velocity's change and its integral, as their effect on the position over dt.
+            let dv = (b.velocity[i] - a.velocity[i]) * dt;
+            let iv = 0.5 * (a.acceleration[i] + b.acceleration[i]) * dt * dt;
+            let off = |change: Real, integral: Real| {
+                let scale = change.abs().max(integral.abs());
+                scale > floor && (change - integral).abs() > 0.5 * scale
+            };
+            let n = d.name();
+            let what = if off(dx, ix) {
+                format!(
+                    "input.{n}.position changed by {dx:.6e} {}, but input.{n}.velocity and input.{n}.acceleration integrate to {ix:.6e} {}",
+                    units[0], units[0]
+                )
+            } else if off(dv, iv) {
+                format!(
+                    "input.{n}.velocity changed by {:.6e} {}, but input.{n}.acceleration integrates to {:.6e} {}",
+                    dv / dt,
+                    units[1],
+                    iv / dt,
+                    units[1]
+                )
+            } else {
+                continue;
+            };
+            self.inconsistent_inputs[i] = true;
+            self.warnings.push(format!(
+                "from t = {t0:.6} to {:.6} s, {what}: the {n} inputs are not the motion of one body (is each connected, in {}, {}, {}?); the simulation goes on with them as given, and further inconsistencies of {n} are not reported",
+                self.time, units[0], units[1], units[2]
+            ));
+        }
     }
 
     /// Advance to `t_end` in equal internal steps of at most `solver.step` (longer by at most

@@ -280,3 +280,91 @@ fn input_mode_follows_the_host() {
     i.velocity[0] = f64::NAN;
     assert_eq!(s.set_inputs(i).unwrap_err().kind(), ErrorKind::InvalidInput);
 }
+
+/// Heave and roll in input mode, driven by `motion(t) -> [[x, v, a]; 2]` (heave, roll) at the
+/// communication step `h` for `n` steps; the warnings of every step.
+fn driven(motion: impl Fn(f64) -> [[f64; 3]; 2], h: f64, n: usize) -> Vec<String> {
+    let mut c = Config::default();
+    c.motion[1].mode = MotionMode::Input;
+    c.motion[2].mode = MotionMode::Input;
+    let mut s = Simulation::new(c).unwrap();
+    let mut warnings = Vec::new();
+    for k in 0..=n {
+        let t = k as f64 * h;
+        if k > 0 {
+            s.step_to(t).unwrap();
+        }
+        let mut i = Inputs::default();
+        for (m, d) in motion(t).iter().zip([Dof::Heave, Dof::Roll]) {
+            i.position[d.index()] = m[0];
+            i.velocity[d.index()] = m[1];
+            i.acceleration[d.index()] = m[2];
+        }
+        s.set_inputs(i).unwrap();
+        warnings.extend(s.take_warnings());
+    }
+    warnings
+}
+
+/// Harmonic heave (0.1 m) and roll (2 degrees) at 1.6 rad/s: position, velocity, acceleration.
+fn harmonic(t: f64) -> [[f64; 3]; 2] {
+    let w = 1.6;
+    let (s, c) = (w * t).sin_cos();
+    [0.1, 2f64.to_radians()].map(|a| [a * s, a * w * c, -a * w * w * s])
+}
+
+#[test]
+fn consistent_kinematic_inputs_give_no_warning() {
+    // T/20 and T/5 (the coarsest step a harmonic motion of this frequency is resolved by).
+    let period = 2.0 * std::f64::consts::PI / 1.6;
+    for nt in [20.0, 5.0] {
+        let w = driven(harmonic, period / nt, 2 * nt as usize);
+        assert!(w.is_empty(), "T/{nt}: {w:?}");
+    }
+    // Starting from rest with the acceleration stepping up: still one motion.
+    let w = driven(|t| [[0.05 * t * t, 0.1 * t, 0.1], [0.0; 3]], 0.05, 20);
+    assert!(w.is_empty(), "{w:?}");
+}
+
+#[test]
+fn kinematic_inputs_that_are_not_one_motion_are_named_once() {
+    let h = 2.0 * std::f64::consts::PI / 1.6 / 20.0;
+    // The acceleration input left unconnected (0).
+    let w = driven(|t| harmonic(t).map(|[x, v, _]| [x, v, 0.0]), h, 40);
+    assert_eq!(w.len(), 2, "{w:?}");
+    assert!(w[0].contains("input.heave.velocity changed by"), "{}", w[0]);
+    assert!(
+        w[0].contains("input.heave.acceleration integrates to"),
+        "{}",
+        w[0]
+    );
+    assert!(w[1].contains("input.roll.velocity"), "{}", w[1]);
+    assert!(w[1].contains("rad/s"), "{}", w[1]);
+    // The heave position left unconnected; roll fine.
+    let w = driven(
+        |t| {
+            let [[_, v, a], roll] = harmonic(t);
+            [[0.0, v, a], roll]
+        },
+        h,
+        40,
+    );
+    assert_eq!(w.len(), 1, "{w:?}");
+    assert!(
+        w[0].contains("input.heave.position changed by 0.000000e0 m"),
+        "{}",
+        w[0]
+    );
+    assert!(w[0].contains("not the motion of one body"), "{}", w[0]);
+    // The roll position in degrees, its rates in radians.
+    let w = driven(
+        |t| {
+            let [heave, [x, v, a]] = harmonic(t);
+            [heave, [x.to_degrees(), v, a]]
+        },
+        h,
+        40,
+    );
+    assert_eq!(w.len(), 1, "{w:?}");
+    assert!(w[0].contains("input.roll.position"), "{}", w[0]);
+}
