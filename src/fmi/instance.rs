@@ -409,6 +409,11 @@ impl Instance {
             self.sim.as_mut().expect("built above").set_inputs(inputs)?;
             self.pending_inputs = false;
         }
+        // Inputs that are not the motion of one body (`Simulation::take_warnings`).
+        let warnings = self.sim.as_mut().expect("built above").take_warnings();
+        for w in warnings {
+            self.log(Level::Warning, &w);
+        }
         Ok(())
     }
 

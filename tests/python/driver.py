@@ -10,7 +10,7 @@ from fmpy.fmi3 import FMU3Slave
 
 
 class Master:
-    def __init__(self, version, unzipdir, name="accpot", params=None, ints=None, init=True):
+    def __init__(self, version, unzipdir, name="accpot", params=None, ints=None, init=True, logging=False):
         self.version = version
         self.md = read_model_description(unzipdir)
         self.vr = {v.name: v.valueReference for v in self.md.modelVariables}
@@ -19,7 +19,7 @@ class Master:
             self.fmu = FMU2Slave(guid=self.md.guid, **kw)
         else:
             self.fmu = FMU3Slave(guid=self.md.guid, **kw)
-        self.fmu.instantiate(loggingOn=False)
+        self.fmu.instantiate(loggingOn=logging)
         self.t = 0.0
         if init:
             self.initialize(params or {}, ints or {})

@@ -82,6 +82,31 @@ def test_input_mode_driven_by_a_python_master(version, unzipped, md2, tmpdir_pat
 
 
 @pytest.mark.parametrize("version", [2, 3])
+def test_inputs_that_are_not_one_motion_are_logged_once(version, unzipped, md2, capfd):
+    """The heave position input left at 0 while velocity and acceleration follow a harmonic
+    motion: one warning in the log naming the position, and the run goes on; the same run with
+    the position connected logs none."""
+    mode = enum_value(md2, "MotionMode", "input")
+    for connected in (True, False):
+        m = Master(version, unzipped[version], ints={"motion.heave.mode": mode}, logging=True)
+        capfd.readouterr()
+        for k in range(10):
+            motion = input_motion(k * STEP)
+            if not connected:
+                motion["input.heave.position"] = 0.0
+            m.set_real(motion)
+            m.step(STEP)
+        out = capfd.readouterr()
+        text = out.out + out.err
+        m.free()
+        if connected:
+            assert "not the motion of one body" not in text, text
+        else:
+            assert text.count("not the motion of one body") == 1, text
+            assert "input.heave.position changed by 0.000000e0 m" in text, text
+
+
+@pytest.mark.parametrize("version", [2, 3])
 def test_directional_derivative_matches_finite_differences(version, unzipped, md2):
     mode = enum_value(md2, "MotionMode", "input")
     m = Master(version, unzipped[version], ints={"motion.heave.mode": mode, "motion.sway.mode": mode})
