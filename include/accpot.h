@@ -119,6 +119,12 @@ enum AccpotStatus accpot_get_output(struct AccpotSim *sim, const char *name, dou
 // on `sim`. NULL gives "".
 const char *accpot_last_error(const struct AccpotSim *sim);
 
+// The latest warning of `sim` ("" if there was none): kinematic inputs of a degree of freedom
+// in input mode that are not the motion of one body (reported once per degree of freedom, by
+// `accpot_set_inputs`, which still returns `ACCPOT_OK`). Valid until the next warning or
+// `accpot_free`. NULL gives "".
+const char *accpot_last_warning(const struct AccpotSim *sim);
+
 // Serialize the state into `buf` of `capacity` bytes and write its size to `*size`. With a
 // too small (or NULL with capacity 0) buffer, writes the size and returns
 // `AccpotBufferTooSmall`.

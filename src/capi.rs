@@ -115,6 +115,7 @@ pub struct AccpotSim {
     sim: Option<Simulation>,
     poisoned: bool,
     last_error: CString,
+    last_warning: CString,
 }
 
 fn status_of(e: &Error) -> AccpotStatus {
@@ -248,6 +249,7 @@ pub extern "C" fn accpot_new() -> *mut AccpotSim {
             sim: None,
             poisoned: false,
             last_error: CString::default(),
+            last_warning: CString::default(),
         }))
     })
     .unwrap_or(std::ptr::null_mut())
@@ -328,12 +330,16 @@ pub unsafe extern "C" fn accpot_set_inputs(
                 return Err(invalid("argument `inputs` is NULL"));
             }
             let i = *inputs;
-            s.running()?.set_inputs(Inputs {
+            let sim = s.running()?;
+            sim.set_inputs(Inputs {
                 position: i.position,
                 velocity: i.velocity,
                 acceleration: i.acceleration,
                 external: i.external,
             })?;
+            if let Some(w) = sim.take_warnings().pop() {
+                s.last_warning = CString::new(w.replace('\0', "")).unwrap_or_default();
+            }
             Ok(())
         })
     }
@@ -409,6 +415,19 @@ pub unsafe extern "C" fn accpot_last_error(sim: *const AccpotSim) -> *const c_ch
     }
     // SAFETY: a live handle (docs).
     unsafe { &*sim }.last_error.as_ptr()
+}
+
+/// The latest warning of `sim` ("" if there was none): kinematic inputs of a degree of freedom
+/// in input mode that are not the motion of one body (reported once per degree of freedom, by
+/// `accpot_set_inputs`, which still returns `ACCPOT_OK`). Valid until the next warning or
+/// `accpot_free`. NULL gives "".
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn accpot_last_warning(sim: *const AccpotSim) -> *const c_char {
+    if sim.is_null() {
+        return c"".as_ptr();
+    }
+    // SAFETY: a live handle (docs).
+    unsafe { &*sim }.last_warning.as_ptr()
 }
 
 /// Serialize the state into `buf` of `capacity` bytes and write its size to `*size`. With a

@@ -185,3 +185,43 @@ fn states_round_trip_and_corrupt_blobs_are_rejected() {
         assert!(!CStr::from_ptr(accpot_version()).to_bytes().is_empty());
     }
 }
+
+/// Kinematic inputs that are not one motion: `accpot_set_inputs` still succeeds and
+/// `accpot_last_warning` names them; consistent inputs leave it empty.
+#[test]
+fn inconsistent_inputs_leave_a_warning() {
+    let warning = |s: *const AccpotSim| {
+        unsafe { CStr::from_ptr(accpot_last_warning(s)) }
+            .to_string_lossy()
+            .into_owned()
+    };
+    unsafe {
+        assert_eq!(warning(null()), "");
+        for consistent in [true, false] {
+            let s = accpot_new();
+            assert_eq!(
+                accpot_set_parameter_string(s, c"motion.heave.mode".as_ptr(), c"input".as_ptr()),
+                AccpotStatus::AccpotOk
+            );
+            assert_eq!(accpot_init(s), AccpotStatus::AccpotOk, "{}", last_error(s));
+            // Constant acceleration 0.5 m/s2 from rest; the velocity left at 0 when inconsistent.
+            for k in 0..4 {
+                let t = 0.05 * k as f64;
+                let mut i = AccpotInputs::default();
+                i.position[1] = 0.25 * t * t;
+                i.velocity[1] = if consistent { 0.5 * t } else { 0.0 };
+                i.acceleration[1] = 0.5;
+                assert_eq!(accpot_set_inputs(s, &i), AccpotStatus::AccpotOk);
+                assert_eq!(accpot_do_step(s, 0.05), AccpotStatus::AccpotOk);
+            }
+            let w = warning(s);
+            if consistent {
+                assert_eq!(w, "");
+            } else {
+                assert!(w.contains("input.heave.position changed by"), "{w}");
+                assert!(w.contains("not the motion of one body"), "{w}");
+            }
+            accpot_free(s);
+        }
+    }
+}
