@@ -120,9 +120,10 @@ enum AccpotStatus accpot_get_output(struct AccpotSim *sim, const char *name, dou
 const char *accpot_last_error(const struct AccpotSim *sim);
 
 // The latest warning of `sim` ("" if there was none): kinematic inputs of a degree of freedom
-// in input mode that are not the motion of one body (reported once per degree of freedom, by
-// `accpot_set_inputs`, which still returns `ACCPOT_OK`). Valid until the next warning or
-// `accpot_free`. NULL gives "".
+// in input mode that are not the motion of one body (judged when `accpot_do_step` leaves a
+// communication point, against the inputs the previous step left from; reported once per
+// degree of freedom, and the step goes on and returns as without it). Valid until the next
+// warning or `accpot_free`. NULL gives "".
 const char *accpot_last_warning(const struct AccpotSim *sim);
 
 // Serialize the state into `buf` of `capacity` bytes and write its size to `*size`. With a

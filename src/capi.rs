@@ -330,16 +330,12 @@ pub unsafe extern "C" fn accpot_set_inputs(
                 return Err(invalid("argument `inputs` is NULL"));
             }
             let i = *inputs;
-            let sim = s.running()?;
-            sim.set_inputs(Inputs {
+            s.running()?.set_inputs(Inputs {
                 position: i.position,
                 velocity: i.velocity,
                 acceleration: i.acceleration,
                 external: i.external,
             })?;
-            if let Some(w) = sim.take_warnings().pop() {
-                s.last_warning = CString::new(w.replace('\0', "")).unwrap_or_default();
-            }
             Ok(())
         })
     }
@@ -358,7 +354,11 @@ pub unsafe extern "C" fn accpot_do_step(sim: *mut AccpotSim, step: f64) -> Accpo
             }
             let sim = s.running()?;
             let t = sim.time() + step;
-            sim.step_to(t)?;
+            let result = sim.step_to(t);
+            if let Some(w) = sim.take_warnings().pop() {
+                s.last_warning = CString::new(w.replace('\0', "")).unwrap_or_default();
+            }
+            result?;
             Ok(())
         })
     }
@@ -418,9 +418,10 @@ pub unsafe extern "C" fn accpot_last_error(sim: *const AccpotSim) -> *const c_ch
 }
 
 /// The latest warning of `sim` ("" if there was none): kinematic inputs of a degree of freedom
-/// in input mode that are not the motion of one body (reported once per degree of freedom, by
-/// `accpot_set_inputs`, which still returns `ACCPOT_OK`). Valid until the next warning or
-/// `accpot_free`. NULL gives "".
+/// in input mode that are not the motion of one body (judged when `accpot_do_step` leaves a
+/// communication point, against the inputs the previous step left from; reported once per
+/// degree of freedom, and the step goes on and returns as without it). Valid until the next
+/// warning or `accpot_free`. NULL gives "".
 #[unsafe(no_mangle)]
 pub unsafe extern "C" fn accpot_last_warning(sim: *const AccpotSim) -> *const c_char {
     if sim.is_null() {

@@ -254,6 +254,9 @@ pub struct Simulation {
     input_time: f64,
     /// Degrees of freedom whose kinematic inputs were reported as inconsistent.
     inconsistent_inputs: [bool; 3],
+    /// The inputs a step last started from, and their time: the inputs of the previous
+    /// communication point, as they were when it was left.
+    stepped_inputs: Option<(f64, Inputs)>,
     /// Warnings not yet taken by the host ([`Simulation::take_warnings`]).
     warnings: Vec<String>,
     zeta: Vec<Real>,
@@ -487,6 +490,7 @@ impl Simulation {
             inputs: Inputs::default(),
             input_time: 0.0,
             inconsistent_inputs: [false; 3],
+            stepped_inputs: None,
             warnings: Vec::new(),
             zeta: vec![0.0; nf],
             phi: vec![0.0; nf],
@@ -1044,18 +1048,20 @@ impl Simulation {
             self.input_time = old.1;
             return Err(e);
         }
-        self.check_kinematic_inputs(&old.0, old.1);
         Ok(())
     }
 
     /// Warnings since the last call (at most one per degree of freedom for inconsistent
-    /// kinematic inputs), oldest first. The simulation goes on with the inputs as given.
+    /// kinematic inputs, judged when a step leaves a communication point), oldest first. The
+    /// simulation goes on with the inputs as given.
     pub fn take_warnings(&mut self) -> Vec<String> {
         std::mem::take(&mut self.warnings)
     }
 
-    /// In input mode, the position, velocity and acceleration set at a later time than `before`
-    /// (set at `t0`) should be one motion: the change of the position is the Hermite integral
+    /// In input mode, the position, velocity and acceleration a step starts from and those the
+    /// last step started from (`before`, set at `t0`; both as they were when the step began, so
+    /// that inputs set one by one at a communication point are judged together) should be one
+    /// motion: the change of the position is the Hermite integral
     /// of the velocities and accelerations, `(v0 + v1) dt / 2 + (a0 - a1) dt^2 / 12`, and the
     /// change of the velocity the trapezoidal integral of the accelerations (to (w dt)^2 / 12 of
     /// it for a harmonic motion of frequency w). Where one differs from its integral by more
@@ -1063,11 +1069,16 @@ impl Simulation {
     /// freedom): an input left unconnected, or given in other units, makes forces of a motion
     /// that is not the host's. Changes below 1e-6 of the section's height (or 1e-6 rad) are not
     /// judged.
-    fn check_kinematic_inputs(&mut self, before: &Inputs, t0: f64) {
-        let dt = self.time - t0;
+    fn check_kinematic_inputs(&mut self) {
+        let now = (self.input_time, self.inputs);
+        let Some((t0, before)) = self.stepped_inputs.replace(now) else {
+            return;
+        };
+        let dt = self.input_time - t0;
         if dt <= 0.0 {
             return;
         }
+        let before = &before;
         let (lo, hi) = self.section.vertical_extent_at_rest();
         let (a, b) = (before, &self.inputs);
         for d in Dof::ALL {
@@ -1109,7 +1120,7 @@ impl Simulation {
             self.inconsistent_inputs[i] = true;
             self.warnings.push(format!(
                 "from t = {t0:.6} to {:.6} s, {what}: the {n} inputs are not the motion of one body (is each connected, in {}, {}, {}?); the simulation goes on with them as given, and further inconsistencies of {n} are not reported",
-                self.time, units[0], units[1], units[2]
+                self.input_time, units[0], units[1], units[2]
             ));
         }
     }
@@ -1138,6 +1149,7 @@ impl Simulation {
         if span <= 1e-12 * (1.0 + self.time.abs()) {
             return Ok(());
         }
+        self.check_kinematic_inputs();
         // A span longer than `solver.step` by no more than the rounding of the two times (the
         // master's times grow; their difference carries their round-off, 1e-12 of the step by
         // t = 4000 s at 0.2 s) is one step, not two of half the length.
@@ -1876,6 +1888,8 @@ impl Simulation {
         }
         self.time = vals[0];
         self.input_time = vals[1];
+        // The input check starts afresh from the restored inputs.
+        self.stepped_inputs = None;
         let c3 = |k: usize| [vals[k], vals[k + 1], vals[k + 2]];
         self.inputs = Inputs {
             position: c3(2),

@@ -282,7 +282,7 @@ fn input_mode_follows_the_host() {
 }
 
 /// Heave and roll in input mode, driven by `motion(t) -> [[x, v, a]; 2]` (heave, roll) at the
-/// communication step `h` for `n` steps; the warnings of every step.
+/// communication step `h` for `n` steps and one more; the warnings of every step.
 fn driven(motion: impl Fn(f64) -> [[f64; 3]; 2], h: f64, n: usize) -> Vec<String> {
     let mut c = Config::default();
     c.motion[1].mode = MotionMode::Input;
@@ -293,16 +293,23 @@ fn driven(motion: impl Fn(f64) -> [[f64; 3]; 2], h: f64, n: usize) -> Vec<String
         let t = k as f64 * h;
         if k > 0 {
             s.step_to(t).unwrap();
+            warnings.extend(s.take_warnings());
         }
-        let mut i = Inputs::default();
+        // As a master that sets and reads one input at a time: the position first, the rates
+        // after; the inputs the step leaves from are what is judged.
+        let mut i = *s.inputs();
         for (m, d) in motion(t).iter().zip([Dof::Heave, Dof::Roll]) {
             i.position[d.index()] = m[0];
+        }
+        s.set_inputs(i).unwrap();
+        for (m, d) in motion(t).iter().zip([Dof::Heave, Dof::Roll]) {
             i.velocity[d.index()] = m[1];
             i.acceleration[d.index()] = m[2];
         }
         s.set_inputs(i).unwrap();
-        warnings.extend(s.take_warnings());
     }
+    s.step_to((n + 1) as f64 * h).unwrap();
+    warnings.extend(s.take_warnings());
     warnings
 }
 

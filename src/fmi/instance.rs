@@ -409,12 +409,20 @@ impl Instance {
             self.sim.as_mut().expect("built above").set_inputs(inputs)?;
             self.pending_inputs = false;
         }
-        // Inputs that are not the motion of one body (`Simulation::take_warnings`).
-        let warnings = self.sim.as_mut().expect("built above").take_warnings();
+        Ok(())
+    }
+
+    /// Log the simulation's warnings (inputs that are not the motion of one body,
+    /// `Simulation::take_warnings`).
+    fn log_warnings(&mut self) {
+        let warnings = self
+            .sim
+            .as_mut()
+            .map(|s| s.take_warnings())
+            .unwrap_or_default();
         for w in warnings {
             self.log(Level::Warning, &w);
         }
-        Ok(())
     }
 
     fn sim(&mut self) -> Result<&Simulation> {
@@ -554,6 +562,7 @@ impl Instance {
             let target = (end - start).max(sim.time());
             sim.step_to_within(target, 8.0 * f64::EPSILON * (end.abs() + start.abs()))
         })();
+        self.log_warnings();
         match result {
             Ok(()) => {
                 self.time = end;
