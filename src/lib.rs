@@ -22,6 +22,7 @@ pub mod math;
 pub mod motion;
 pub mod multipole;
 pub mod plot;
+pub mod record;
 pub mod report;
 pub mod resources;
 pub mod sim;
