@@ -251,3 +251,95 @@ fn simulate_a_free_body_pushed_by_a_constant_force() {
     assert_ne!(code, 0);
     assert!(err.contains("yaw"), "{err}");
 }
+
+/// Columns of a CSV written by `accpot simulate`.
+fn columns(csv: &str) -> std::collections::HashMap<String, Vec<f64>> {
+    let mut lines = csv.lines();
+    let names: Vec<String> = lines
+        .next()
+        .unwrap()
+        .split(',')
+        .map(str::to_string)
+        .collect();
+    let mut cols: Vec<Vec<f64>> = vec![Vec::new(); names.len()];
+    for l in lines {
+        for (c, x) in cols.iter_mut().zip(l.split(',')) {
+            c.push(x.parse().unwrap());
+        }
+    }
+    names.into_iter().zip(cols).collect()
+}
+
+/// A forced heave run's positions written as a motion file and run again through
+/// `--motion-file`: the same positions, and the forces of the same motion to the spline's
+/// accuracy (the acceleration is the spline's second derivative; samples at T/40).
+#[test]
+fn a_recorded_motion_reproduces_the_forced_run() {
+    let dir = std::env::temp_dir().join(format!("accpot-cli-record-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let step = (2.0 * std::f64::consts::PI / 1.6 / 40.0).to_string();
+    let section = ["--section", "circle", "--radius", "10"];
+    let (code, forced, err) = accpot(
+        &[
+            &["simulate"][..],
+            &section,
+            &["--dof", "heave", "--amplitude", "0.5", "--sigma", "1.6"],
+            &["--steps-per-period", "40", "--periods", "3"],
+        ]
+        .concat(),
+    );
+    assert_eq!(code, 0, "{err}");
+    let forced = columns(&forced);
+    let file = dir.join("heave.csv");
+    let mut text = String::from("# the forced run's heave\ntime, heave\n");
+    for (t, x) in forced["time"].iter().zip(&forced["body.heave.position"]) {
+        text.push_str(&format!("{t:?}, {x:?}\n"));
+    }
+    std::fs::write(&file, text).unwrap();
+    let path = file.to_str().unwrap();
+    let (code, recorded, err) = accpot(
+        &[
+            &["simulate"][..],
+            &section,
+            &["--motion-file", path, "--wave-frequency", "1.6"],
+            &["--step", &step],
+        ]
+        .concat(),
+    );
+    assert_eq!(code, 0, "{err}");
+    let recorded = columns(&recorded);
+    assert_eq!(recorded["time"].len(), forced["time"].len());
+    let worst = |name: &str| {
+        let (a, b) = (&forced[name], &recorded[name]);
+        let range =
+            a.iter().cloned().fold(f64::MIN, f64::max) - a.iter().cloned().fold(f64::MAX, f64::min);
+        let d = a
+            .iter()
+            .zip(b)
+            .map(|(x, y)| (x - y).abs())
+            .fold(0.0, f64::max);
+        d / range
+    };
+    // Measured: 0, 1.9e-3, 5.4e-3, 6.9e-4 of the ranges.
+    assert!(worst("body.heave.position") < 1e-12);
+    assert!(worst("body.heave.acceleration") < 5e-3);
+    assert!(worst("force.heave.total") < 1e-2);
+    assert!(worst("force.heave.memory") < 2e-3);
+    // Misuse: a dof given two motions, a run past the record's end, a missing file.
+    for (args, want) in [
+        (vec!["--free", "heave"], "give heave one motion"),
+        (
+            vec!["--duration", "100"],
+            "runs past the end of the motion file",
+        ),
+    ] {
+        let (code, _, err) =
+            accpot(&[&["simulate"][..], &section, &["--motion-file", path], &args].concat());
+        assert_ne!(code, 0);
+        assert!(err.contains(want), "{err}");
+    }
+    let (code, _, err) = accpot(&["simulate", "--motion-file", "/nonexistent/heave.csv"]);
+    assert_ne!(code, 0);
+    assert!(err.contains("/nonexistent/heave.csv"), "{err}");
+    std::fs::remove_dir_all(&dir).ok();
+}

@@ -3,6 +3,7 @@
 
 use accpot::analysis::{Coefficients, forced_coefficients};
 use accpot::config::{Config, Dof, Formulation, MotionMode, SectionShape, Waterline};
+use accpot::record::MotionRecord;
 use accpot::report::{csv, json_array, json_number, json_string};
 use accpot::{Error, ErrorKind, Result, Simulation};
 use std::path::PathBuf;
@@ -21,6 +22,9 @@ USAGE:
   accpot simulate SECTION MOTION [MESH] [BODY] [--duration S] [--step DT] [--output FILE.csv]
       Time series (motions, every force part, M*, wave probes) as CSV (stdout by default);
       columns named like the FMU's outputs (time, body.heave.position, force.heave.total, ...).
+      --motion-file FILE drives the degrees of freedom it names with a recorded motion
+      (columns time, then sway, heave and/or roll positions; docs/motion-files.md) for its
+      whole length or --duration.
   accpot bench [--json]
       Cost of a time step by stage at the paper's resolution and over 50 to 800 body panels.
 
@@ -36,7 +40,9 @@ BODY:     [--free DOF] (repeatable) [--initial DOF=VALUE] [--initial-velocity DO
 MESH:     [--body-panels N] [--fs-nodes-per-wavelength N] [--fs-wavelengths L]
           [--beach-wavelengths L] [--beach-growth R] [--beach-strength S]
           [--far-field-wavelengths L] [--waterline exact|fixed-panels]
-          [--desingularisation F] [--fs-refinement F]
+          [--desingularisation F] [--fs-refinement F] [--wave-frequency S] (rad/s, the wave
+          the free surface is sized for; default the fastest harmonic motion, else the
+          estimated heave natural frequency)
           [--formulation bandyk|wu|kang|tanizawa|cointe|backward-difference]
 
 Units are SI; forces are per unit length; conventions in docs/conventions.md.
@@ -53,6 +59,7 @@ struct Options {
     step: Option<f64>,
     output: Option<PathBuf>,
     out_dir: PathBuf,
+    motion_file: Option<PathBuf>,
 }
 
 fn bad(msg: impl Into<String>) -> Error {
@@ -90,6 +97,7 @@ fn parse(args: &[String]) -> Result<Options> {
         step: None,
         output: None,
         out_dir: PathBuf::from("out"),
+        motion_file: None,
     };
     // Start from no motion; --dof and --motion add harmonic motions.
     for m in o.config.motion.iter_mut() {
@@ -180,6 +188,13 @@ fn parse(args: &[String]) -> Result<Options> {
             "--beach-strength" => c.mesh.beach_strength = number(a, it.next())?,
             "--desingularisation" => c.mesh.desingularisation = number(a, it.next())?,
             "--fs-refinement" => c.mesh.fs_refinement = number(a, it.next())?,
+            "--wave-frequency" => c.mesh.wave_frequency = number(a, it.next())?,
+            "--motion-file" => {
+                o.motion_file = Some(PathBuf::from(
+                    it.next()
+                        .ok_or_else(|| bad("option --motion-file needs a file"))?,
+                ))
+            }
             "--formulation" => {
                 let v = it
                     .next()
@@ -326,6 +341,23 @@ fn simulate(o: &Options) -> Result<String> {
     // derived from it.
     o.config.validate()?;
     let mut cfg = o.config.clone();
+    let record = o
+        .motion_file
+        .as_deref()
+        .map(MotionRecord::read)
+        .transpose()?;
+    if let Some(r) = &record {
+        for &d in r.dofs() {
+            let m = &mut cfg.motion[d.index()];
+            if m.mode != MotionMode::Fixed {
+                return Err(bad(format!(
+                    "--motion-file drives {0}, which --dof, --motion or --free also names: give {0} one motion",
+                    d.name()
+                )));
+            }
+            m.mode = MotionMode::Input;
+        }
+    }
     let sigma = Dof::ALL
         .iter()
         .map(|d| cfg.motion[d.index()])
@@ -337,22 +369,59 @@ fn simulate(o: &Options) -> Result<String> {
     } else {
         10.0
     };
-    let dt = o.step.unwrap_or(period / o.steps_per_period as f64);
+    // A recorded motion alone: the automatic step of the free surface (20 steps per period of
+    // the wave it is sized for), unless --step says otherwise.
+    let dt = match (o.step, &record) {
+        (Some(dt), _) => dt,
+        (None, Some(_)) if sigma == 0.0 => 0.0,
+        (None, _) => period / o.steps_per_period as f64,
+    };
     cfg.solver.step = dt;
-    let duration = o.duration.unwrap_or(o.periods as f64 * period);
+    let duration = match (o.duration, &record) {
+        (Some(d), Some(r)) if d > r.duration() => {
+            return Err(bad(format!(
+                "--duration {d} s runs past the end of the motion file ({} s)",
+                r.duration()
+            )));
+        }
+        (Some(d), _) => d,
+        (None, Some(r)) => r.duration(),
+        (None, None) => o.periods as f64 * period,
+    };
     if duration.is_nan() || duration <= 0.0 {
         return Err(bad("--duration must be positive"));
     }
     let mut sim = Simulation::new(cfg)?;
-    if o.external != [0.0; 3] {
+    let dt = sim.step();
+    // The host's inputs at time t: the external loads, and the recorded motion's position,
+    // velocity and acceleration (held over the step, which follows the spline to O(dt^3)).
+    let inputs_at = |sim: &Simulation, t: f64| {
         let mut inputs = *sim.inputs();
         inputs.external = o.external;
-        sim.set_inputs(inputs)?;
+        for d in record.iter().flat_map(|r| r.dofs()) {
+            let s = record
+                .as_ref()
+                .and_then(|r| r.state(*d, t))
+                .expect("a recorded dof");
+            let i = d.index();
+            (
+                inputs.position[i],
+                inputs.velocity[i],
+                inputs.acceleration[i],
+            ) = (s.x, s.v, s.a);
+        }
+        inputs
+    };
+    if o.external != [0.0; 3] || record.is_some() {
+        sim.set_inputs(inputs_at(&sim, 0.0))?;
     }
     let n = (duration / dt).round().max(1.0) as usize;
     let mut series = vec![sim.outputs().clone()];
     for k in 1..=n {
         sim.step_to(duration * k as f64 / n as f64)?;
+        if record.is_some() {
+            sim.set_inputs(inputs_at(&sim, sim.time()))?;
+        }
         series.push(sim.outputs().clone());
     }
     Ok(csv(&series))
