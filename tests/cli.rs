@@ -338,6 +338,12 @@ fn a_recorded_motion_reproduces_the_forced_run() {
         assert_ne!(code, 0);
         assert!(err.contains(want), "{err}");
     }
+    let (code, _, err) = accpot(&["coefficients", "--motion-file", path]);
+    assert_ne!(code, 0);
+    assert!(
+        err.contains("--motion-file is an option of simulate"),
+        "{err}"
+    );
     let (code, _, err) = accpot(&["simulate", "--motion-file", "/nonexistent/heave.csv"]);
     assert_ne!(code, 0);
     assert!(err.contains("/nonexistent/heave.csv"), "{err}");

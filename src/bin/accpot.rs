@@ -446,6 +446,11 @@ fn run(args: &[String]) -> Result<String> {
         }
         "coefficients" | "simulate" | "demo" => {
             let o = parse(&args[1..])?;
+            if cmd != "simulate" && o.motion_file.is_some() {
+                return Err(bad(format!(
+                    "{cmd}: --motion-file is an option of simulate (the coefficients come from forced harmonic motions)"
+                )));
+            }
             match cmd {
                 "coefficients" => coefficients(&o),
                 "demo" => demo(&o),
