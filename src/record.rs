@@ -4,7 +4,7 @@
 //! The file (format in `docs/motion-files.md`): `#` comments and blank lines anywhere; a header
 //! `time` followed by one or more of `sway`, `heave`, `roll`; then one row per sample, the time
 //! \[s] and the positions \[m, m, rad] of the body reference point (`docs/conventions.md`),
-//! separated by commas or white space. Times start at 0 and increase; at least four samples.
+//! separated by commas or white space. Times increase; at least four samples.
 //!
 //! Each position is interpolated by the cubic spline through its samples whose second
 //! derivatives at the two ends are those of the cubic through the four samples nearest each end
@@ -206,13 +206,6 @@ impl MotionRecord {
             }
             let t = values[0];
             match times.last() {
-                None if t != 0.0 => {
-                    return Err(bad(
-                        source,
-                        line,
-                        format!("the first time is {t} s: the record must start at t = 0"),
-                    ));
-                }
                 Some(&prev) if t <= prev => {
                     return Err(bad(
                         source,
@@ -256,12 +249,18 @@ impl MotionRecord {
         &self.dofs
     }
 
-    /// The time of the last sample \[s].
-    pub fn duration(&self) -> Real {
-        *self.splines[0].t.last().expect("at least four samples")
+    /// The time of the first sample \[s].
+    pub fn start(&self) -> Real {
+        self.splines[0].t[0]
     }
 
-    /// Position, velocity and acceleration of degree of freedom `d` at `t`, if the record has it.
+    /// The time from the first sample to the last \[s].
+    pub fn duration(&self) -> Real {
+        self.splines[0].t.last().expect("at least four samples") - self.start()
+    }
+
+    /// Position, velocity and acceleration of degree of freedom `d` at the record's time `t`, if
+    /// the record has it.
     pub fn state(&self, d: Dof, t: Real) -> Option<DofState> {
         let k = self.dofs.iter().position(|&e| e == d)?;
         Some(self.splines[k].at(t))
@@ -289,7 +288,7 @@ mod tests {
             assert!((s.a - (0.1 - 0.06 * t)).abs() < 1e-12, "{t}");
         }
         assert!(r.state(Dof::Sway, 1.0).is_none());
-        assert_eq!(r.duration(), 3.0);
+        assert_eq!((r.start(), r.duration()), (0.0, 3.0));
     }
 
     /// A sampled harmonic motion (w h = 0.16 and 0.08): the largest error of the acceleration,
@@ -330,7 +329,6 @@ mod tests {
             ("time heave heave\n", "given twice"),
             ("time\n", "names no degree of freedom"),
             ("time heave\n0 0\n1 0 3\n", "line 3: 3 values"),
-            ("time heave\n0.5 0\n", "must start at t = 0"),
             (
                 "time heave\n0 0\n1 0\n1 0\n",
                 "line 4: time 1 s does not increase",
@@ -353,5 +351,9 @@ mod tests {
         .unwrap();
         assert_eq!(r.dofs(), &[Dof::Sway, Dof::Roll]);
         assert!((r.state(Dof::Sway, 1.5).unwrap().v - 0.1).abs() < 1e-12);
+        // A record need not start at 0.
+        let r = MotionRecord::parse("time heave\n100 0\n101 1\n102 2\n103 3\n", "m.csv").unwrap();
+        assert_eq!((r.start(), r.duration()), (100.0, 3.0));
+        assert!((r.state(Dof::Heave, 101.5).unwrap().x - 1.5).abs() < 1e-12);
     }
 }

@@ -325,6 +325,32 @@ fn a_recorded_motion_reproduces_the_forced_run() {
     assert!(worst("body.heave.acceleration") < 5e-3);
     assert!(worst("force.heave.total") < 1e-2);
     assert!(worst("force.heave.memory") < 2e-3);
+    // The same record 50 s later: the same run, its output at the record's times.
+    let shifted = dir.join("shifted.csv");
+    let mut text = String::from("time heave\n");
+    for (t, x) in forced["time"].iter().zip(&forced["body.heave.position"]) {
+        text.push_str(&format!("{:?} {x:?}\n", t + 50.0));
+    }
+    std::fs::write(&shifted, text).unwrap();
+    let (code, later, err) = accpot(
+        &[
+            &["simulate"][..],
+            &section,
+            &["--motion-file", shifted.to_str().unwrap()],
+            &["--wave-frequency", "1.6", "--step", &step],
+        ]
+        .concat(),
+    );
+    assert_eq!(code, 0, "{err}");
+    let later = columns(&later);
+    for (a, b) in later["time"].iter().zip(&recorded["time"]) {
+        assert!((a - b - 50.0).abs() < 1e-9, "{a} {b}");
+    }
+    let f = &recorded["force.heave.total"];
+    let scale = f.iter().fold(0.0f64, |m, x| m.max(x.abs()));
+    for (a, b) in later["force.heave.total"].iter().zip(f) {
+        assert!((a - b).abs() < 1e-9 * scale, "{a} {b}");
+    }
     // Misuse: a dof given two motions, a run past the record's end, a missing file.
     for (args, want) in [
         (vec!["--free", "heave"], "give heave one motion"),

@@ -412,17 +412,22 @@ fn simulate(o: &Options) -> Result<String> {
         }
         inputs
     };
+    // The run's time 0 is the record's first sample; the output keeps the record's times.
+    let t0 = record.as_ref().map_or(0.0, MotionRecord::start);
     if o.external != [0.0; 3] || record.is_some() {
-        sim.set_inputs(inputs_at(&sim, 0.0))?;
+        sim.set_inputs(inputs_at(&sim, t0))?;
     }
     let n = (duration / dt).round().max(1.0) as usize;
     let mut series = vec![sim.outputs().clone()];
     for k in 1..=n {
         sim.step_to(duration * k as f64 / n as f64)?;
         if record.is_some() {
-            sim.set_inputs(inputs_at(&sim, sim.time()))?;
+            sim.set_inputs(inputs_at(&sim, t0 + sim.time()))?;
         }
         series.push(sim.outputs().clone());
+    }
+    for o in &mut series {
+        o.time += t0;
     }
     Ok(csv(&series))
 }
