@@ -1070,17 +1070,24 @@ impl Simulation {
     /// that is not the host's. Changes below 1e-6 of the section's height (or 1e-6 rad) are not
     /// judged.
     fn check_kinematic_inputs(&mut self) {
+        if !self
+            .config
+            .motion
+            .iter()
+            .any(|m| m.mode == MotionMode::Input)
+        {
+            return;
+        }
         let now = (self.input_time, self.inputs);
-        let Some((t0, before)) = self.stepped_inputs.replace(now) else {
+        let Some((t0, a)) = self.stepped_inputs.replace(now) else {
             return;
         };
         let dt = self.input_time - t0;
         if dt <= 0.0 {
             return;
         }
-        let before = &before;
         let (lo, hi) = self.section.vertical_extent_at_rest();
-        let (a, b) = (before, &self.inputs);
+        let b = &self.inputs;
         for d in Dof::ALL {
             let i = d.index();
             if self.config.motion[i].mode != MotionMode::Input || self.inconsistent_inputs[i] {
