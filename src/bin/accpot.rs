@@ -398,17 +398,16 @@ fn simulate(o: &Options) -> Result<String> {
     let inputs_at = |sim: &Simulation, t: f64| {
         let mut inputs = *sim.inputs();
         inputs.external = o.external;
-        for d in record.iter().flat_map(|r| r.dofs()) {
-            let s = record
-                .as_ref()
-                .and_then(|r| r.state(*d, t))
-                .expect("a recorded dof");
-            let i = d.index();
-            (
-                inputs.position[i],
-                inputs.velocity[i],
-                inputs.acceleration[i],
-            ) = (s.x, s.v, s.a);
+        if let Some(r) = &record {
+            for &d in r.dofs() {
+                let s = r.state(d, t).expect("a recorded dof");
+                let i = d.index();
+                (
+                    inputs.position[i],
+                    inputs.velocity[i],
+                    inputs.acceleration[i],
+                ) = (s.x, s.v, s.a);
+            }
         }
         inputs
     };
