@@ -65,7 +65,7 @@ fn main() {
         let v = table
             .by_name(name)
             .unwrap_or_else(|| fail(&format!("unknown variable {name}")));
-        let Binding::Param(p) = v.binding else {
+        let (Binding::Param(p) | Binding::ItemNumber(p)) = v.binding else {
             fail(&format!("{name} is not a parameter"))
         };
         let val = match v.kind {
