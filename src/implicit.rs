@@ -345,11 +345,32 @@ pub struct Newton {
     op: Arc<FrozenOperator>,
     jacobians: Vec<Arc<FrozenJacobian>>,
     built: usize,
+    /// Whether a step of a new length has its own Jacobian built (for comparisons).
+    every_length: bool,
 }
 
-/// Step lengths whose Jacobians are kept (equal internal steps of a few communication step
-/// lengths).
-const KEPT: usize = 4;
+/// Factorised Jacobians kept: equal internal steps of a few communication step lengths, and
+/// the ladder lengths ([`ladder_step`]) a master that varies its step goes through.
+const KEPT: usize = 8;
+
+/// Significant bits (besides the leading one) of the ladder of step lengths: neighbouring
+/// lengths 1/64 to 1/32 apart, so a step is within 1/64 of its nearest.
+const LADDER_BITS: u32 = 5;
+
+/// `h` with the low 20 bits of its mantissa cleared: equal steps computed as differences of
+/// growing times differ in their last bits and share one Jacobian (a relative change below
+/// 3e-10, nothing to a preconditioner).
+fn rounded_step(h: Real) -> Real {
+    Real::from_bits(h.to_bits() & !((1u64 << 20) - 1))
+}
+
+/// The nearest length to `h` with five significant bits after the leading one
+/// (rounded to nearest on the bits, exactly, the same on every machine).
+pub fn ladder_step(h: Real) -> Real {
+    let drop = 52 - LADDER_BITS;
+    let bits = h.to_bits() + (1u64 << (drop - 1));
+    Real::from_bits(bits & !((1u64 << drop) - 1))
+}
 
 impl Newton {
     /// From the frozen operator.
@@ -358,6 +379,7 @@ impl Newton {
             op: Arc::new(op),
             jacobians: Vec::new(),
             built: 0,
+            every_length: false,
         }
     }
 
@@ -371,13 +393,36 @@ impl Newton {
         &self.op
     }
 
-    /// The Jacobian for the step `h`, factorised on first use. It is built for `h` with the low
-    /// 20 bits of its mantissa cleared (a relative change below 3e-10, nothing to a
-    /// preconditioner): equal steps computed as differences of growing times differ in their last
-    /// bits, and each would otherwise need its own factorisation. The rounding is a function of
-    /// `h` alone, so the same steps give the same Jacobians in every run.
-    pub fn jacobian(&mut self, h: Real) -> Result<Arc<FrozenJacobian>> {
-        let h = Real::from_bits(h.to_bits() & !((1u64 << 20) - 1));
+    /// The Jacobian a step of length `h` iterates with, after a step of length `previous`
+    /// (`None` for the first step of a run, or after a restore of a state saved before one):
+    /// the Jacobian of `h` itself when the two lengths are equal (but for the low 20 bits of their
+    /// mantissas, which equal steps computed from growing times differ in) or there
+    /// was none, which is every step of a run of equal steps; otherwise that of the nearest
+    /// ladder length ([`ladder_step`], within 1/64 of `h`). A master that varies its
+    /// communication step (an adaptive one, ECCO) would otherwise have a Jacobian built for
+    /// every step, which costs several steps (measured: a step 4.7 to 6.8 times as long as one
+    /// of a run of equal steps); the ladder's Jacobians are built once each and kept. As a
+    /// preconditioner the ladder length's matrix contracts the Newton iteration less, by at
+    /// most `|1 - (h / h_q)^2|` <= 3.1% per correction for the stiffest modes, which the
+    /// stopping rule absorbs: measured in forced heave with steps varying by 5%, the second
+    /// correction 6e-6 to 1.9e-3 of the first (2e-5 at most with equal steps), two corrections
+    /// a step as before. The choice is a function of the two lengths alone, so a restored run
+    /// (which restores the previous length) makes the same choices as an uninterrupted one.
+    pub fn jacobian(&mut self, h: Real, previous: Option<Real>) -> Result<Arc<FrozenJacobian>> {
+        let own = rounded_step(h);
+        let equal = self.every_length || previous.is_none_or(|p| rounded_step(p) == own);
+        self.factorised(if equal { own } else { ladder_step(h) })
+    }
+
+    /// Build the Jacobian of every step length instead of the ladder's (for comparisons).
+    #[cfg(test)]
+    pub(crate) fn build_every_length(&mut self) {
+        self.every_length = true;
+    }
+
+    /// The Jacobian built for the step `h` (a key of [`Newton::jacobian`]), factorised on first
+    /// use.
+    fn factorised(&mut self, h: Real) -> Result<Arc<FrozenJacobian>> {
         if let Some(i) = self.jacobians.iter().position(|j| j.step() == h) {
             let j = self.jacobians.remove(i);
             self.jacobians.insert(0, j.clone());
@@ -394,6 +439,56 @@ impl Newton {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn the_ladder_of_step_lengths_is_within_a_64th_of_every_length() {
+        let mut last = 0.0;
+        for k in 0..20_000 {
+            let h = 1e-4 * (1.0 + 1e-3 * k as Real).powi(3);
+            let q = ladder_step(h);
+            assert!((q / h - 1.0).abs() <= 1.0 / 64.0, "{h} -> {q}");
+            assert_eq!(ladder_step(q), q, "{h}");
+            assert!(q >= last, "monotone at {h}");
+            // Five bits after the leading one.
+            assert_eq!(q.to_bits() & ((1u64 << 47) - 1), 0, "{h}");
+            last = q;
+        }
+        // 2 lies on the ladder and takes the lengths that round to it, from both sides.
+        assert_eq!(ladder_step(2.0), 2.0);
+        assert_eq!(ladder_step(2.0 * (1.0 + 1.0 / 70.0)), 2.0);
+        assert_eq!(ladder_step(2.0 * (1.0 - 1.0 / 140.0)), 2.0);
+        assert_eq!(
+            ladder_step(2.0 * (1.0 + 1.0 / 60.0)),
+            2.0 * (1.0 + 1.0 / 32.0)
+        );
+    }
+
+    #[test]
+    fn a_step_of_a_new_length_takes_the_ladder_jacobian() {
+        let n = 4;
+        let d = Mat::<Real>::from_fn(n, n, |i, k| if i == k { 1.0 + i as Real } else { 0.1 });
+        let mut nw = Newton::new(FrozenOperator::new(d, &[0.0, 0.0, 0.3, 0.6], 9.81));
+        let h = 0.3;
+        // The first step and steps equal to the previous one (to their last bits) take their own.
+        assert_eq!(nw.jacobian(h, None).unwrap().step(), rounded_step(h));
+        let h2 = 0.7 * h + 0.3 * h; // h but for its last bits
+        assert_eq!(nw.jacobian(h2, Some(h)).unwrap().step(), rounded_step(h));
+        assert_eq!(nw.built(), 1);
+        // Lengths that change from step to step share the ladder's.
+        let mut prev = h;
+        for k in 1..=40 {
+            let hk = h * (1.0 + 0.002 * k as Real);
+            let j = nw.jacobian(hk, Some(prev)).unwrap();
+            assert_eq!(j.step(), ladder_step(hk));
+            prev = hk;
+        }
+        // 0.3006 to 0.324, where the ladder is 0.25 + k / 128: 0.296875 to 0.3203125, four.
+        assert_eq!(nw.built(), 1 + 4, "built");
+        let ladder = nw.built();
+        nw.build_every_length();
+        nw.jacobian(h * 1.001, Some(h)).unwrap();
+        assert_eq!(nw.built(), ladder + 1);
+    }
 
     /// On a diagonal D (independent oscillators, omega^2 = g d) one Newton step from any start
     /// is the exact Hermite rule, and the rule is the (2,2) Pade approximant: |amplification| = 1

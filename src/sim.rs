@@ -273,6 +273,9 @@ pub struct Simulation {
     rigid: RigidBody,
     explicit_coupling: bool,
     newton: Option<Newton>,
+    /// The length of the last internal step (none before the first): a step of another length
+    /// iterates with a ladder length's Jacobian ([`Newton::jacobian`]).
+    previous_step: Option<Real>,
     /// The internal step (`solver.step`, or its automatic value).
     step: Real,
 }
@@ -506,6 +509,7 @@ impl Simulation {
             rigid,
             explicit_coupling: false,
             newton: None,
+            previous_step: None,
             step: Real::NAN,
         };
         for d in Dof::ALL {
@@ -1653,7 +1657,12 @@ impl Simulation {
         // Newton with the frozen Jacobian, from the Hermite step of the frozen operator with the
         // forcing's rate of the last step, J0 dy = h y0' + (h^2/2 - h^3/12 L0) f',
         // f' = y0'' - L0 y0'; without it (large grids) the Taylor predictor.
-        let jacobian = self.newton.as_mut().map(|nw| nw.jacobian(h)).transpose()?;
+        let previous = self.previous_step;
+        let jacobian = self
+            .newton
+            .as_mut()
+            .map(|nw| nw.jacobian(h, previous))
+            .transpose()?;
         if let (Some(j), Some(nw)) = (&jacobian, &self.newton) {
             let r = nw.operator().predictor_rhs(&y0d1, &y0d2, h);
             let dy = j.solve(&r);
@@ -1791,6 +1800,7 @@ impl Simulation {
         if let Ok(b) = Arc::try_unwrap(old_block) {
             self.spare.0 = Some(b);
         }
+        self.previous_step = Some(h);
         self.profile.steps += 1;
         Ok(())
     }
@@ -1829,6 +1839,8 @@ impl Simulation {
             payload.extend_from_slice(v);
         }
         payload.extend(self.outputs.to_vec());
+        // The last step's length (0 before the first), which chooses the next step's Jacobian.
+        payload.push(self.previous_step.unwrap_or(0.0));
         let mut v = Vec::with_capacity(32 + 8 * payload.len());
         v.extend_from_slice(STATE_MAGIC);
         v.extend_from_slice(&STATE_VERSION.to_le_bytes());
@@ -1881,7 +1893,7 @@ impl Simulation {
             .map(|k| f64::from_le_bytes(blob[28 + 8 * k..36 + 8 * k].try_into().unwrap()))
             .collect();
         let nf = self.zeta.len();
-        if vals.len() != 2 + 12 + 9 + 1 + 7 * nf + OUTPUT_LEN || vals[23] != nf as f64 {
+        if vals.len() != 2 + 12 + 9 + 1 + 7 * nf + OUTPUT_LEN + 1 || vals[23] != nf as f64 {
             return Err(bad(
                 "its free-surface size does not match this simulation".into()
             ));
@@ -1892,6 +1904,10 @@ impl Simulation {
         let y = vals[24..24 + nf].to_vec();
         if y.windows(2).any(|w| w[1] <= w[0]) {
             return Err(bad("its free-surface nodes are not in order".into()));
+        }
+        let previous_step = vals[vals.len() - 1];
+        if previous_step < 0.0 {
+            return Err(bad("its last step length is negative".into()));
         }
         self.time = vals[0];
         self.input_time = vals[1];
@@ -1926,7 +1942,8 @@ impl Simulation {
         self.phi = take();
         self.d1 = [take(), take()];
         self.d2 = [take(), take()];
-        self.outputs = Outputs::from_slice(&vals[24 + 7 * nf..]);
+        self.outputs = Outputs::from_slice(&vals[24 + 7 * nf..vals.len() - 1]);
+        self.previous_step = (previous_step > 0.0).then_some(previous_step);
         self.geometry = None;
         self.last_eval = None;
         Ok(())
@@ -1934,7 +1951,7 @@ impl Simulation {
 }
 
 const STATE_MAGIC: &[u8; 8] = b"ACCPOTST";
-const STATE_VERSION: u32 = 1;
+const STATE_VERSION: u32 = 2;
 
 fn fnv(bytes: &[u8]) -> u64 {
     let mut h: u64 = 0xcbf29ce484222325;
@@ -1943,4 +1960,50 @@ fn fnv(bytes: &[u8]) -> u64 {
         h = h.wrapping_mul(0x100000001b3);
     }
     h
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Steps whose length changes every step (an adaptive master) iterate with the ladder's
+    /// Jacobians: a handful built instead of one a step, and the same forces as with a Jacobian
+    /// built for every length, to the Newton iteration's tolerance.
+    #[test]
+    fn varying_steps_give_the_forces_of_exact_jacobians() {
+        let mut c = Config::default();
+        c.mesh.body_panels = 40;
+        c.mesh.fs_nodes_per_wavelength = 10.0;
+        let run = |exact: bool| {
+            let mut s = Simulation::new(c.clone()).unwrap();
+            if exact {
+                s.newton.as_mut().unwrap().build_every_length();
+            }
+            let h = 0.4 * s.step();
+            let mut t = 0.0;
+            let mut f = Vec::new();
+            for k in 0..120 {
+                t += h * (1.0 + 0.05 * (0.7 * k as Real).sin());
+                s.step_to(t).unwrap();
+                f.push(s.outputs().force_total[1]);
+            }
+            (f, s.free_surface_jacobians())
+        };
+        let (ladder, built) = run(false);
+        let (exact, built_exact) = run(true);
+        let range = exact.iter().copied().fold(Real::MIN, Real::max)
+            - exact.iter().copied().fold(Real::MAX, Real::min);
+        let diff = ladder
+            .iter()
+            .zip(&exact)
+            .map(|(a, b)| (a - b).abs())
+            .fold(0.0, Real::max);
+        println!(
+            "{built} against {built_exact} Jacobians; heave force within {:.2e} of its range",
+            diff / range
+        );
+        assert_eq!(built_exact, 120);
+        assert!(built <= 8, "{built}");
+        assert!(diff <= 1e-9 * range, "{} of the range", diff / range);
+    }
 }

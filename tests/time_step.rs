@@ -182,3 +182,50 @@ fn a_released_box_decays_for_300_seconds_at_the_default_step() {
     );
     assert!(peak[2] < peak[1] && peak[1] < 0.05 * peak[0], "{peak:?}");
 }
+
+#[test]
+fn varying_steps_build_few_jacobians_and_restore_bit_for_bit() {
+    // An adaptive master's communication steps, a different length every step: the Jacobians of
+    // a few ladder lengths instead of one a step, and a state saved half way and restored into
+    // a fresh simulation continues with the same bits (the step chosen after the restore
+    // depends on the length of the step before it, which the state keeps).
+    let mut c = Config::default();
+    c.mesh.body_panels = 40;
+    c.mesh.fs_nodes_per_wavelength = 10.0;
+    let mut s = Simulation::new(c.clone()).unwrap();
+    let h = 0.4 * s.step();
+    let times: Vec<f64> = (0..160)
+        .scan(0.0, |t, k| {
+            *t += h * (1.0 + 0.08 * (0.9 * k as f64).sin());
+            Some(*t)
+        })
+        .collect();
+    let mut saved = None;
+    let mut forces = Vec::new();
+    for (k, &t) in times.iter().enumerate() {
+        s.step_to(t).unwrap();
+        if k == 79 {
+            saved = Some(s.save_state());
+        }
+        if k >= 80 {
+            forces.push(s.outputs().force_total);
+        }
+    }
+    println!(
+        "{} steps of {} distinct lengths, {} Jacobians",
+        times.len(),
+        times.len(),
+        s.free_surface_jacobians()
+    );
+    assert!(
+        s.free_surface_jacobians() <= 12,
+        "{}",
+        s.free_surface_jacobians()
+    );
+    let mut r = Simulation::new(c).unwrap();
+    r.restore_state(&saved.unwrap()).unwrap();
+    for (&t, f) in times[80..].iter().zip(&forces) {
+        r.step_to(t).unwrap();
+        assert_eq!(r.outputs().force_total, *f, "at t = {t}");
+    }
+}
