@@ -1,8 +1,8 @@
 //! Benchmarks that print (never timed tests): the cost of a time step by stage, its ratio to one
 //! LU factorisation, how the cost grows with the problem size, the real-time factor, the peak
 //! memory, the wall time of backward differencing over the acceleration potential at equal
-//! accuracy and the FMU in fmpy over the library. `accpot bench [--json]` and
-//! `cargo bench` run them.
+//! accuracy, steps of changing length (an adaptive master, [`varying_steps`]) over equal ones,
+//! and the FMU in fmpy over the library. `accpot bench [--json]` and `cargo bench` run them.
 //!
 //! Every figure is from one run. Steps and LUs are timed in five batches and the fastest batch
 //! is reported (other jobs on a shared machine only add time), in wall time and in the thread's
@@ -194,6 +194,70 @@ pub fn step_cost(body_panels: usize, steps: u32) -> Result<StepCost> {
         cpu: cpu_step.zip(cpu_lu),
         dt,
         stable_step: sim.stable_step(),
+    })
+}
+
+/// Steps of changing length ([`varying_steps`]) against equal steps.
+#[derive(Debug, Clone, PartialEq)]
+pub struct VaryingSteps {
+    /// Mean wall time of a step of equal length (T/50).
+    pub equal: Duration,
+    /// Mean wall time of a step whose length changes every step, the Jacobians it builds
+    /// included.
+    pub varying: Duration,
+    /// Free-surface Jacobians built by the varying steps.
+    pub jacobians: usize,
+    /// Steps of each kind.
+    pub steps: u32,
+}
+
+/// Relative amplitude of the change of the step length in [`varying_steps`].
+pub const VARYING_STEP_CHANGE: f64 = 0.05;
+
+/// The paper's forced heave stepped as an adaptive master steps it (every communication step
+/// of another length, `T/50 (1 + 0.05 sin 0.7 k)`) against equal steps of T/50, in alternating
+/// batches of 40 (five each) in one simulation: the mean of each kind, the Jacobians the varying
+/// steps build counted in.
+pub fn varying_steps() -> Result<VaryingSteps> {
+    let mut c = Config::default();
+    c.mesh.fs_wavelengths = PAPER_FS_WAVELENGTHS;
+    let mut sim = Simulation::new(c)?;
+    let h = 2.0 * std::f64::consts::PI / 1.6 / 50.0;
+    let mut t = 0.0;
+    for _ in 0..5 {
+        t += h;
+        sim.step_to(t)?;
+    }
+    let per_batch = 40;
+    let (mut equal, mut varying) = (Duration::ZERO, Duration::ZERO);
+    let mut jacobians = 0;
+    let mut k = 0u32;
+    for _ in 0..BATCHES {
+        let t0 = Instant::now();
+        for _ in 0..per_batch {
+            t += h;
+            sim.step_to(t)?;
+        }
+        equal += t0.elapsed();
+        let built = sim.free_surface_jacobians();
+        let t0 = Instant::now();
+        for _ in 0..per_batch {
+            t += h * (1.0 + VARYING_STEP_CHANGE * (0.7 * k as f64).sin());
+            k += 1;
+            sim.step_to(t)?;
+        }
+        varying += t0.elapsed();
+        jacobians += sim.free_surface_jacobians() - built;
+        // Back to the equal steps' own length (one Jacobian, kept).
+        t += h;
+        sim.step_to(t)?;
+    }
+    let steps = per_batch * BATCHES;
+    Ok(VaryingSteps {
+        equal: equal / steps,
+        varying: varying / steps,
+        jacobians,
+        steps,
     })
 }
 
@@ -557,6 +621,7 @@ pub fn run(json: bool, sweep: &[usize]) -> Result<String> {
     });
     let opt = |v: Option<f64>| v.map_or_else(|| "null".to_string(), json_number);
     let accuracy = equal_accuracy()?;
+    let varying = varying_steps()?;
     let fmu = fmu_over_library();
     let mut not_measured = Vec::new();
     if accuracy.speedup().is_none() {
@@ -585,6 +650,14 @@ pub fn run(json: bool, sweep: &[usize]) -> Result<String> {
             (
                 "fmu_over_library".into(),
                 opt(fmu_ok.map(|f| f.fmu_seconds / f.library_seconds)),
+            ),
+            (
+                "varying_step_over_equal".into(),
+                json_number(varying.varying.as_secs_f64() / varying.equal.as_secs_f64()),
+            ),
+            (
+                "varying_step_jacobians".into(),
+                varying.jacobians.to_string(),
             ),
             ("step_ms".into(), json_number(ms(paper.step))),
             ("lu_ms".into(), json_number(ms(paper.lu))),
@@ -778,6 +851,14 @@ pub fn run(json: bool, sweep: &[usize]) -> Result<String> {
         }
         None => s += "  equal-accuracy speedup not measured\n",
     }
+    s += &format!(
+        "\nsteps of changing length (an adaptive master), paper's forced heave: T/50 (1 + {VARYING_STEP_CHANGE} sin 0.7 k) against equal steps of T/50, {} of each in alternating batches: {:.3} against {:.3} ms a step, varying / equal = {:.3}, {} free-surface Jacobians built by the varying steps\n",
+        varying.steps,
+        ms(varying.varying),
+        ms(varying.equal),
+        varying.varying.as_secs_f64() / varying.equal.as_secs_f64(),
+        varying.jacobians
+    );
     match &fmu {
         Ok(f) => {
             s += &format!(
