@@ -96,10 +96,12 @@ MOTION = ["position", "velocity", "acceleration"]
 COUPLED = ["force.heave.total", "force.heave.memory", "impulsive_added_mass.heave_heave", "body.heave.acceleration"]
 
 
-def jacobi_in_fmpy(stop, step):
-    """What libcosim's fixed-step algorithm does, by hand in fmpy: `vessel` in the default
-    harmonic heave, `hydro` in input mode; after every step the vessel's motion goes to the hydro
-    instance's inputs, and the outputs are read between the step and that transfer."""
+def jacobi_in_fmpy(steps, feedback=False):
+    """What libcosim's algorithms do, by hand in fmpy: `vessel` in the default harmonic heave,
+    `hydro` in input mode, stepped by the `(t, h)` of `steps`; after every step the vessel's
+    motion goes to the hydro instance's inputs (and, with `feedback`, the hydro instance's total
+    heave force to the vessel's force input), and the outputs are read between the step and that
+    transfer."""
     from fmpy import extract, read_model_description
     from fmpy.fmi2 import FMU2Slave
 
@@ -119,7 +121,13 @@ def jacobi_in_fmpy(stop, step):
     target = [vr[f"input.heave.{m}"] for m in MOTION]
     for f in sims.values():
         f.exitInitializationMode()
-    sims["hydro"].setReal(target, sims["vessel"].getReal(source))
+
+    def transfer():
+        sims["hydro"].setReal(target, sims["vessel"].getReal(source))
+        if feedback:
+            sims["vessel"].setReal([vr["input.heave.force"]], sims["hydro"].getReal([vr["force.heave.total"]]))
+
+    transfer()
     names = [f"{s}:{n}" for s in sims for n in COUPLED]
     out = {n: [] for n in names}
 
@@ -129,16 +137,30 @@ def jacobi_in_fmpy(stop, step):
             out[n].append(sims[s].getReal([vr[v]])[0])
 
     read()
-    for k in range(int(round(stop / step))):
+    for t, h in steps:
         for f in sims.values():
-            f.doStep(currentCommunicationPoint=k * step, communicationStepSize=step)
+            f.doStep(currentCommunicationPoint=t, communicationStepSize=h)
         read()
-        sims["hydro"].setReal(target, sims["vessel"].getReal(source))
+        transfer()
     for f in sims.values():
         f.terminate()
         f.freeInstance()
     shutil.rmtree(unzipped, ignore_errors=True)
     return {n: np.array(v) for n, v in out.items()}
+
+
+def assert_couples_the_vessel(res, lag_at_least):
+    """The host-side force `F* - M* a`, from the hydro instance's memory force and impulsive
+    added mass with the vessel's own acceleration, is the vessel's force to 1e-3 of its range;
+    the total force as transferred carries the acceleration held over the step."""
+    vessel = np.asarray(res["vessel:force.heave.total"])
+    span = float(np.ptp(vessel))
+    host = (np.asarray(res["hydro:force.heave.memory"])
+            - np.asarray(res["hydro:impulsive_added_mass.heave_heave"]) * np.asarray(res["vessel:body.heave.acceleration"]))
+    assert np.max(np.abs(host - vessel)) <= 1e-3 * span, (np.max(np.abs(host - vessel)), span)
+    lagged = np.max(np.abs(np.asarray(res["hydro:force.heave.total"]) - vessel))
+    assert lagged > lag_at_least * span, (lagged, span)
+    return np.max(np.abs(host - vessel)) / span, lagged / span
 
 
 def test_libcosim_drives_an_input_mode_instance_from_another_and_the_memory_force_couples_it():
@@ -152,19 +174,33 @@ def test_libcosim_drives_an_input_mode_instance_from_another_and_the_memory_forc
     stop = 80 * step
     names = [f"{s}:{n}" for s in ("vessel", "hydro") for n in COUPLED]
     res = run_master("libcosim", OSP_EXAMPLE, repr(stop), repr(step), *names)
-    ref = jacobi_in_fmpy(stop, step)
+    n_steps = int(round(stop / step))
+    ref = jacobi_in_fmpy([(k * step, step) for k in range(n_steps)])
     n = len(res["time"])
-    assert n >= int(round(stop / step)), res["time"]
+    assert n >= n_steps, res["time"]
     for name in names:
         scale = max(1.0, float(np.max(np.abs(ref[name]))))
         np.testing.assert_allclose(res[name], ref[name][:n], rtol=0, atol=1e-12 * scale, err_msg=name)
-    vessel = np.asarray(res["vessel:force.heave.total"])
-    span = float(np.ptp(vessel))
-    host = (np.asarray(res["hydro:force.heave.memory"])
-            - np.asarray(res["hydro:impulsive_added_mass.heave_heave"]) * np.asarray(res["vessel:body.heave.acceleration"]))
-    assert np.max(np.abs(host - vessel)) <= 1e-3 * span, (np.max(np.abs(host - vessel)), span)
-    lagged = np.max(np.abs(np.asarray(res["hydro:force.heave.total"]) - vessel))
-    assert lagged > 0.05 * span, (lagged, span)
+    assert_couples_the_vessel(res, lag_at_least=0.05)
+
+
+def test_libcosim_ecco_varies_the_step_and_the_hydro_instance_follows():
+    """The same two instances under libcosim's adaptive ECCO algorithm, the vessel's velocity and
+    the hydro instance's total heave force as the power bond: a different communication step
+    almost every step (17 to 100 ms). libcosim gives what fmpy gives for the same sequence of
+    steps, to 1e-12, and the host-side force couples the vessel as with fixed steps."""
+    names = [f"{s}:{n}" for s in ("vessel", "hydro") for n in COUPLED]
+    res = run_master("ecco", FMU2, repr(8.0), *names)
+    t_ns = res["time_ns"]
+    steps_ns = np.diff(t_ns)
+    assert t_ns[-1] > 7.9e9, t_ns[-1]
+    assert len(set(steps_ns.tolist())) > 0.9 * len(steps_ns) > 100, sorted(set(steps_ns.tolist()))[:20]
+    assert steps_ns.min() < 0.5 * steps_ns.max(), (steps_ns.min(), steps_ns.max())
+    ref = jacobi_in_fmpy([(a / 1e9, (b - a) / 1e9) for a, b in zip(t_ns, t_ns[1:])], feedback=True)
+    for name in names:
+        scale = max(1.0, float(np.max(np.abs(ref[name]))))
+        np.testing.assert_allclose(res[name], ref[name], rtol=0, atol=1e-12 * scale, err_msg=name)
+    print("host-side force off by %.1e of the range, the transferred total by %.1e" % assert_couples_the_vessel(res, lag_at_least=0.05))
 
 
 def test_ecos_runs_both_fmus_like_fmpy():
