@@ -311,6 +311,17 @@ impl FrozenJacobian {
         self.h
     }
 
+    /// The memory its matrices hold.
+    pub fn bytes(&self) -> usize {
+        self.blocks
+            .iter()
+            .map(|b| {
+                std::mem::size_of::<Real>()
+                    * (b.s_inv.nrows() * b.s_inv.ncols() + b.alpha.len() + b.gamma.len())
+            })
+            .sum()
+    }
+
     /// `J0^-1 r` for `r = (zeta part, phi part)`.
     pub fn solve(&self, r: &[Vec<Real>; 2]) -> [Vec<Real>; 2] {
         let op = &self.op;
@@ -349,13 +360,18 @@ pub struct Newton {
     every_length: bool,
 }
 
-/// Factorised Jacobians kept: equal internal steps of a few communication step lengths, and
-/// the ladder lengths ([`ladder_step`]) a master that varies its step goes through.
-const KEPT: usize = 8;
+/// Memory for the factorised Jacobians kept (most recently used first): those of equal internal
+/// steps of a few communication step lengths, and of the ladder lengths ([`ladder_step`]) a
+/// master that varies its step goes through (an adaptive master sweeping its step over a factor
+/// of six meets about twenty). At least [`KEPT_MIN`] are kept, however large.
+const KEPT_BYTES: usize = 32 << 20;
+
+/// Jacobians kept whatever their size.
+const KEPT_MIN: usize = 4;
 
 /// Significant bits (besides the leading one) of the ladder of step lengths: neighbouring
-/// lengths 1/64 to 1/32 apart, so a step is within 1/64 of its nearest.
-const LADDER_BITS: u32 = 5;
+/// lengths 1/16 to 1/8 apart, so a step is within 1/16 of its nearest.
+const LADDER_BITS: u32 = 3;
 
 /// `h` with the low 20 bits of its mantissa cleared: equal steps computed as differences of
 /// growing times differ in their last bits and share one Jacobian (a relative change below
@@ -364,7 +380,7 @@ fn rounded_step(h: Real) -> Real {
     Real::from_bits(h.to_bits() & !((1u64 << 20) - 1))
 }
 
-/// The nearest length to `h` with five significant bits after the leading one
+/// The nearest length to `h` with three significant bits after the leading one
 /// (rounded to nearest on the bits, exactly, the same on every machine).
 pub fn ladder_step(h: Real) -> Real {
     let drop = 52 - LADDER_BITS;
@@ -398,16 +414,19 @@ impl Newton {
     /// the Jacobian of `h` itself when the two lengths are equal (but for the low 20 bits of their
     /// mantissas, which equal steps computed from growing times differ in) or there
     /// was none, which is every step of a run of equal steps; otherwise that of the nearest
-    /// ladder length ([`ladder_step`], within 1/64 of `h`). A master that varies its
+    /// ladder length ([`ladder_step`], within 1/16 of `h`). A master that varies its
     /// communication step (an adaptive one, ECCO) would otherwise have a Jacobian built for
-    /// every step, which costs several steps (measured: a step 4.7 to 6.8 times as long as one
-    /// of a run of equal steps); the ladder's Jacobians are built once each and kept. As a
-    /// preconditioner the ladder length's matrix contracts the Newton iteration less, by at
-    /// most `|1 - (h / h_q)^2|` <= 3.1% per correction for the stiffest modes, which the
-    /// stopping rule absorbs: measured in forced heave with steps varying by 5%, the second
-    /// correction 6e-6 to 1.9e-3 of the first (2e-5 at most with equal steps), two corrections
-    /// a step as before. The choice is a function of the two lengths alone, so a restored run
-    /// (which restores the previous length) makes the same choices as an uninterrupted one.
+    /// every step, which costs several steps: measured at the defaults, over the 251 steps of
+    /// 17 to 100 ms that libcosim's ECCO takes in 8 s of the forced heave, a step took 6.8 to
+    /// 8.6 times as long as one of equal steps of the mean length with a Jacobian per length (249
+    /// built), and 1.5 to 2.0 times with the ladder's (22 built, the cost of building them
+    /// included). As a preconditioner the ladder length's matrix contracts the Newton iteration
+    /// less, by at most `|1 - (h / h_q)^2|` <= 12.9% per correction for the stiffest modes;
+    /// measured on those steps the second correction was 3e-4 (median) to 9.8e-3 of the first,
+    /// so every step still took two, and the heave force stayed within 8.5e-11 of its range of
+    /// the run with a Jacobian per length (1.7e-9 with the step changing by 5% every step). The
+    /// choice is a function of the two lengths alone, so a restored run (which restores the
+    /// previous length) makes the same choices as an uninterrupted one.
     pub fn jacobian(&mut self, h: Real, previous: Option<Real>) -> Result<Arc<FrozenJacobian>> {
         let own = rounded_step(h);
         let equal = self.every_length || previous.is_none_or(|p| rounded_step(p) == own);
@@ -431,7 +450,8 @@ impl Newton {
         let j = Arc::new(FrozenJacobian::new(self.op.clone(), h)?);
         self.built += 1;
         self.jacobians.insert(0, j.clone());
-        self.jacobians.truncate(KEPT);
+        let kept = (KEPT_BYTES / j.bytes().max(1)).max(KEPT_MIN);
+        self.jacobians.truncate(kept);
         Ok(j)
     }
 }
@@ -441,26 +461,33 @@ mod tests {
     use super::*;
 
     #[test]
-    fn the_ladder_of_step_lengths_is_within_a_64th_of_every_length() {
+    fn the_ladder_of_step_lengths_is_within_a_16th_of_every_length() {
         let mut last = 0.0;
+        let mut distinct = 0;
         for k in 0..20_000 {
             let h = 1e-4 * (1.0 + 1e-3 * k as Real).powi(3);
             let q = ladder_step(h);
-            assert!((q / h - 1.0).abs() <= 1.0 / 64.0, "{h} -> {q}");
+            assert!((q / h - 1.0).abs() <= 1.0 / 16.0, "{h} -> {q}");
             assert_eq!(ladder_step(q), q, "{h}");
             assert!(q >= last, "monotone at {h}");
-            // Five bits after the leading one.
-            assert_eq!(q.to_bits() & ((1u64 << 47) - 1), 0, "{h}");
+            // Three bits after the leading one.
+            assert_eq!(q.to_bits() & ((1u64 << 49) - 1), 0, "{h}");
+            distinct += usize::from(q != last);
             last = q;
         }
-        // 2 lies on the ladder and takes the lengths that round to it, from both sides.
-        assert_eq!(ladder_step(2.0), 2.0);
-        assert_eq!(ladder_step(2.0 * (1.0 + 1.0 / 70.0)), 2.0);
-        assert_eq!(ladder_step(2.0 * (1.0 - 1.0 / 140.0)), 2.0);
-        assert_eq!(
-            ladder_step(2.0 * (1.0 + 1.0 / 60.0)),
-            2.0 * (1.0 + 1.0 / 32.0)
+        // Eight lengths an octave (1e-4 to 0.93 s: 13.2 octaves).
+        let octaves = (1.0 + 1e-3 * 19_999.0 as Real).powi(3).log2();
+        assert!(
+            (distinct as Real - 8.0 * octaves).abs() <= 2.0,
+            "{distinct} in {octaves} octaves"
         );
+        // 2 lies on the ladder (1.875, 2, 2.25 its neighbours) and takes the lengths that round
+        // to it, from both sides.
+        assert_eq!(ladder_step(2.0), 2.0);
+        assert_eq!(ladder_step(2.0 * (1.0 + 1.0 / 17.0)), 2.0);
+        assert_eq!(ladder_step(2.0 * (1.0 - 1.0 / 33.0)), 2.0);
+        assert_eq!(ladder_step(2.0 * (1.0 + 1.0 / 15.0)), 2.25);
+        assert_eq!(ladder_step(2.0 * (1.0 - 1.0 / 31.0)), 1.875);
     }
 
     #[test]
@@ -477,12 +504,12 @@ mod tests {
         // Lengths that change from step to step share the ladder's.
         let mut prev = h;
         for k in 1..=40 {
-            let hk = h * (1.0 + 0.002 * k as Real);
+            let hk = h * (1.0 + 0.01 * k as Real);
             let j = nw.jacobian(hk, Some(prev)).unwrap();
             assert_eq!(j.step(), ladder_step(hk));
             prev = hk;
         }
-        // 0.3006 to 0.324, where the ladder is 0.25 + k / 128: 0.296875 to 0.3203125, four.
+        // 0.303 to 0.42, where the ladder is 0.25 + k / 32: 0.3125 to 0.40625, four.
         assert_eq!(nw.built(), 1 + 4, "built");
         let ladder = nw.built();
         nw.build_every_length();

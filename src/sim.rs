@@ -2003,7 +2003,9 @@ mod tests {
             diff / range
         );
         assert_eq!(built_exact, 120);
-        assert!(built <= 8, "{built}");
-        assert!(diff <= 1e-9 * range, "{} of the range", diff / range);
+        assert!(built <= 4, "{built}");
+        // Measured 1.3e-9: what the Newton iteration's stopping rule (a correction of 1% of the
+        // first) leaves with the ladder's matrix as preconditioner.
+        assert!(diff <= 5e-9 * range, "{} of the range", diff / range);
     }
 }
