@@ -141,6 +141,45 @@ impl FrozenOperator {
         self.mirror
     }
 
+    /// The eigenvalues (re, im) of D, from its blocks (a mirrored D has the eigenvalues of its
+    /// even block and of its odd block: two problems of half the order, an eighth of the work
+    /// each), by faer's real unsymmetric eigenvalue solver on the calling thread.
+    pub fn eigenvalues(&self) -> Result<Vec<(Real, Real)>> {
+        use faer::dyn_stack::{MemBuffer, MemStack};
+        use faer::linalg::evd;
+        let mut out = Vec::with_capacity(self.len());
+        for d in &self.blocks {
+            let n = d.nrows();
+            let mut re = faer::diag::Diag::<Real>::zeros(n);
+            let mut im = faer::diag::Diag::<Real>::zeros(n);
+            let par = faer::Par::Seq;
+            let mut mem = MemBuffer::new(evd::evd_scratch::<Real>(
+                n,
+                evd::ComputeEigenvectors::No,
+                evd::ComputeEigenvectors::No,
+                par,
+                Default::default(),
+            ));
+            evd::evd_real(
+                d.as_ref(),
+                re.as_mut(),
+                im.as_mut(),
+                None,
+                None,
+                par,
+                MemStack::new(&mut mem),
+                Default::default(),
+            )
+            .map_err(|e| {
+                Error::numerical(format!(
+                    "the eigenvalues of the free surface's Dirichlet-to-Neumann map did not converge ({e:?})"
+                ))
+            })?;
+            out.extend((0..n).map(|i| (re[i], im[i])));
+        }
+        Ok(out)
+    }
+
     /// The parts of `x` on the blocks: `x` itself, or its even and odd parts on the first half
     /// of the nodes.
     fn split(&self, x: &[Real]) -> Vec<Vec<Real>> {

@@ -348,15 +348,6 @@ fn deep_water_wavelength(g: Real, sigma: Real) -> Real {
     2.0 * std::f64::consts::PI * g / (sigma * sigma)
 }
 
-/// Eigenvalues (re, im) of a square matrix.
-fn spectrum(d: &Mat<Real>) -> Vec<(Real, Real)> {
-    let m = nalgebra::DMatrix::<Real>::from_fn(d.nrows(), d.ncols(), |i, k| d[(i, k)]);
-    m.complex_eigenvalues()
-        .iter()
-        .map(|z| (z.re, z.im))
-        .collect()
-}
-
 /// Distance of the first free-surface node from the waterline at rest, over the spacing next to
 /// the body (the default of `mesh.fs_clearance`). At half a spacing (the node in the middle of a
 /// cell that ends at the body) every radiation coefficient carries a first-order error from the
@@ -565,13 +556,9 @@ impl Simulation {
         }
         s.step = h;
         if small {
-            let d = s.dirichlet_to_neumann()?;
-            s.check_free_surface_spectrum(&d)?;
-            s.newton = Some(Newton::new(FrozenOperator::new(
-                d,
-                &s.fs.nu,
-                s.config.fluid.gravity,
-            )));
+            let op = s.frozen_operator()?;
+            s.check_free_surface_spectrum(&op.eigenvalues()?)?;
+            s.newton = Some(Newton::new(op));
         }
         Ok(s)
     }
@@ -580,8 +567,7 @@ impl Simulation {
     /// `zeta_tt = -g D zeta` (D the discrete Dirichlet-to-Neumann map) is neutrally stable only
     /// when every eigenvalue of D is real and non-negative; desingularisation heights above about
     /// 3.5 local spacings give complex pairs, and such a run blows up after tens of periods.
-    fn check_free_surface_spectrum(&self, d: &Mat<Real>) -> Result<()> {
-        let ev = spectrum(d);
+    fn check_free_surface_spectrum(&self, ev: &[(Real, Real)]) -> Result<()> {
         let scale = ev.iter().map(|z| z.0.hypot(z.1)).fold(0.0, Real::max);
         if let Some(z) = ev
             .iter()
@@ -604,7 +590,17 @@ impl Simulation {
     /// condition homogeneous). `g lambda` are the squared frequencies of the free-surface modes.
     /// An empty list without a free surface.
     pub fn free_surface_spectrum(&self) -> Result<Vec<(Real, Real)>> {
-        Ok(spectrum(&self.dirichlet_to_neumann()?))
+        self.frozen_operator()?.eigenvalues()
+    }
+
+    /// The free-surface operator of the current pose ([`FrozenOperator`]: D, kept by its even
+    /// and odd blocks when the grid is mirror-symmetric, the beach's damping and gravity).
+    fn frozen_operator(&self) -> Result<FrozenOperator> {
+        Ok(FrozenOperator::new(
+            self.dirichlet_to_neumann()?,
+            &self.fs.nu,
+            self.config.fluid.gravity,
+        ))
     }
 
     /// The discrete Dirichlet-to-Neumann map of the free surface with the body at its current
