@@ -499,6 +499,54 @@ impl Newton {
 mod tests {
     use super::*;
 
+    /// A mirrored operator's eigenvalues, from its two blocks, are those of the whole D.
+    #[test]
+    fn the_blocks_give_the_spectrum_of_the_whole_map() {
+        let n = 12;
+        // Mirror-symmetric (d[i][k] = d[n-1-i][n-1-k]), not symmetric, real positive spectrum.
+        let f = |i: usize, k: usize| {
+            let (x, y) = (i as Real, k as Real);
+            (if i == k {
+                3.0 + 0.1 * (x - 5.5).powi(2)
+            } else {
+                0.0
+            }) + 0.2 / (1.0 + (x - y).abs()) * (1.0 + 0.01 * (x - y))
+        };
+        let d = Mat::<Real>::from_fn(n, n, |i, k| f(i, k) + f(n - 1 - i, n - 1 - k));
+        let op = FrozenOperator::new(d.clone(), &[0.0; 12], 9.81);
+        assert!(op.is_mirrored());
+        let mut blocks = op.eigenvalues().unwrap();
+        let mut whole: Vec<(Real, Real)> = d
+            .eigenvalues()
+            .unwrap()
+            .iter()
+            .map(|z| (z.re, z.im))
+            .collect();
+        for v in [&mut blocks, &mut whole] {
+            v.sort_by(|a, b| a.0.total_cmp(&b.0));
+        }
+        assert_eq!(blocks.len(), n);
+        for (a, b) in blocks.iter().zip(&whole) {
+            assert!(
+                (a.0 - b.0).abs() < 1e-12 && (a.1 - b.1).abs() < 1e-12,
+                "{a:?} {b:?}"
+            );
+        }
+        // Without the mirror (an asymmetric damping) the whole D is solved, the same values.
+        let mut nu = [0.0; 12];
+        nu[0] = 0.5;
+        let plain = FrozenOperator::new(d, &nu, 9.81);
+        assert!(!plain.is_mirrored());
+        let mut p = plain.eigenvalues().unwrap();
+        p.sort_by(|a, b| a.0.total_cmp(&b.0));
+        for (a, b) in p.iter().zip(&whole) {
+            assert!(
+                (a.0 - b.0).abs() < 1e-12 && (a.1 - b.1).abs() < 1e-12,
+                "{a:?} {b:?}"
+            );
+        }
+    }
+
     #[test]
     fn the_ladder_of_step_lengths_is_within_a_16th_of_every_length() {
         let mut last = 0.0;
