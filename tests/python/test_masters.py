@@ -59,13 +59,18 @@ def run_libcosim(tmpdir_path, params):
     return run_master("libcosim", tmpdir_path, repr(STOP), repr(STEP), *NAMES)
 
 
+def assert_series_equal(res, ref, names, n):
+    """The first `n` values of each series of `res` equal `ref`'s to 1e-12 of its largest."""
+    for name in names:
+        scale = max(1.0, float(np.max(np.abs(ref[name]))))
+        np.testing.assert_allclose(res[name], ref[name][:n], rtol=0, atol=1e-12 * scale, err_msg=name)
+
+
 def assert_equal_to_fmpy(res, ref):
     n = len(res["time"])
     assert n >= int(round(STOP / STEP)), res["time"]
     np.testing.assert_allclose(res["time"], ref["time"][:n], rtol=0, atol=1e-12)
-    for name in NAMES:
-        scale = max(1.0, float(np.max(np.abs(ref[name]))))
-        np.testing.assert_allclose(res[name], ref[name][:n], rtol=0, atol=1e-12 * scale, err_msg=name)
+    assert_series_equal(res, ref, NAMES, n)
 
 
 def test_libcosim_runs_the_fmi2_fmu_from_an_osp_system_structure(tmpdir_path):
@@ -178,9 +183,7 @@ def test_libcosim_drives_an_input_mode_instance_from_another_and_the_memory_forc
     ref = jacobi_in_fmpy([(k * step, step) for k in range(n_steps)])
     n = len(res["time"])
     assert n >= n_steps, res["time"]
-    for name in names:
-        scale = max(1.0, float(np.max(np.abs(ref[name]))))
-        np.testing.assert_allclose(res[name], ref[name][:n], rtol=0, atol=1e-12 * scale, err_msg=name)
+    assert_series_equal(res, ref, names, n)
     assert_couples_the_vessel(res, lag_at_least=0.05)
 
 
@@ -197,9 +200,7 @@ def test_libcosim_ecco_varies_the_step_and_the_hydro_instance_follows():
     assert len(set(steps_ns.tolist())) > 0.9 * len(steps_ns) > 100, sorted(set(steps_ns.tolist()))[:20]
     assert steps_ns.min() < 0.5 * steps_ns.max(), (steps_ns.min(), steps_ns.max())
     ref = jacobi_in_fmpy([(a / 1e9, (b - a) / 1e9) for a, b in zip(t_ns, t_ns[1:])], feedback=True)
-    for name in names:
-        scale = max(1.0, float(np.max(np.abs(ref[name]))))
-        np.testing.assert_allclose(res[name], ref[name], rtol=0, atol=1e-12 * scale, err_msg=name)
+    assert_series_equal(res, ref, names, len(t_ns))
     print("host-side force off by %.1e of the range, the transferred total by %.1e" % assert_couples_the_vessel(res, lag_at_least=0.05))
 
 
