@@ -123,10 +123,6 @@ impl HostLogger {
     }
 }
 
-fn status(ok: bool) -> fmi2Status {
-    if ok { fmi2OK } else { fmi2Error }
-}
-
 /// Run `f` on the instance behind `c`; NULL gives `fmi2Error` (there is no logger to tell).
 unsafe fn run(
     c: fmi2Component,
@@ -134,13 +130,28 @@ unsafe fn run(
     call: Call,
     f: impl FnOnce(&mut Instance) -> Result<()>,
 ) -> fmi2Status {
+    unsafe { run_warned(c, func, call, |i| f(i).map(|()| false)) }
+}
+
+/// [`run`] for a function that may succeed with warnings (`f` returns whether it logged any):
+/// `fmi2Warning` then.
+unsafe fn run_warned(
+    c: fmi2Component,
+    func: &str,
+    call: Call,
+    f: impl FnOnce(&mut Instance) -> Result<bool>,
+) -> fmi2Status {
     if c.is_null() {
         return fmi2Error;
     }
     // SAFETY: a non-NULL component is a pointer returned by fmi2Instantiate and not yet freed;
     // FMI forbids concurrent calls on one instance.
     let inst = unsafe { &mut *(c as *mut Instance) };
-    status(inst.call(func, call, f).is_some())
+    match inst.call(func, call, f) {
+        Some(false) => fmi2OK,
+        Some(true) => fmi2Warning,
+        None => fmi2Error,
+    }
 }
 
 /// A function for a capability the FMU does not have: log why, return `fmi2Error`.
@@ -819,7 +830,7 @@ pub unsafe extern "C" fn fmi2DoStep(
     _noSetFMUStatePriorToCurrentCommunicationPoint: fmi2Boolean,
 ) -> fmi2Status {
     unsafe {
-        run(c, "fmi2DoStep", Call::DoStep, |i| {
+        run_warned(c, "fmi2DoStep", Call::DoStep, |i| {
             i.do_step(currentCommunicationPoint, communicationStepSize)
         })
     }

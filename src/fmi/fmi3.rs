@@ -102,15 +102,22 @@ impl HostLogger {
     }
 }
 
-fn status(ok: bool) -> fmi3Status {
-    if ok { fmi3OK } else { fmi3Error }
-}
-
 unsafe fn run(
     c: fmi3Instance,
     func: &str,
     call: Call,
     f: impl FnOnce(&mut Instance) -> Result<()>,
+) -> fmi3Status {
+    unsafe { run_warned(c, func, call, |i| f(i).map(|()| false)) }
+}
+
+/// [`run`] for a function that may succeed with warnings (`f` returns whether it logged any):
+/// `fmi3Warning` then.
+unsafe fn run_warned(
+    c: fmi3Instance,
+    func: &str,
+    call: Call,
+    f: impl FnOnce(&mut Instance) -> Result<bool>,
 ) -> fmi3Status {
     if c.is_null() {
         return fmi3Error;
@@ -118,7 +125,11 @@ unsafe fn run(
     // SAFETY: a non-NULL instance is a pointer returned by fmi3InstantiateCoSimulation and not
     // yet freed; FMI forbids concurrent calls on one instance.
     let inst = unsafe { &mut *(c as *mut Instance) };
-    status(inst.call(func, call, f).is_some())
+    match inst.call(func, call, f) {
+        Some(false) => fmi3OK,
+        Some(true) => fmi3Warning,
+        None => fmi3Error,
+    }
 }
 
 /// A function for a capability the FMU does not have: log why, return `fmi3Error`.
@@ -1362,7 +1373,7 @@ pub unsafe extern "C" fn fmi3DoStep(
     lastSuccessfulTime: *mut fmi3Float64,
 ) -> fmi3Status {
     unsafe {
-        run(c, "fmi3DoStep", Call::DoStep, |i| {
+        run_warned(c, "fmi3DoStep", Call::DoStep, |i| {
             let r = i.do_step(currentCommunicationPoint, communicationStepSize);
             ffi::write(eventHandlingNeeded, false);
             ffi::write(terminateSimulation, false);

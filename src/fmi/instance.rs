@@ -254,7 +254,9 @@ impl Instance {
             Level::Warning => (1, "logStatusWarning"),
             Level::Error => (2, "logStatusError"),
         };
-        if level == Level::Error || (self.logging_on && self.categories[k]) {
+        // Errors and warnings come with a status the host sees (`Error`, `Warning`), which
+        // promises a message: they are logged whatever loggingOn; it selects the events.
+        if level != Level::Info || (self.logging_on && self.categories[k]) {
             (self.logger)(level, cat, message);
         }
     }
@@ -413,16 +415,17 @@ impl Instance {
     }
 
     /// Log the simulation's warnings (inputs that are not the motion of one body,
-    /// `Simulation::take_warnings`).
-    fn log_warnings(&mut self) {
+    /// `Simulation::take_warnings`); whether there were any.
+    fn log_warnings(&mut self) -> bool {
         let warnings = self
             .sim
             .as_mut()
             .map(|s| s.take_warnings())
             .unwrap_or_default();
-        for w in warnings {
-            self.log(Level::Warning, &w);
+        for w in &warnings {
+            self.log(Level::Warning, w);
         }
+        !warnings.is_empty()
     }
 
     fn sim(&mut self) -> Result<&Simulation> {
@@ -523,7 +526,7 @@ impl Instance {
     }
 
     /// `DoStep` from the master's `t` to `t + h`, sub-stepped by the simulation.
-    pub fn do_step(&mut self, t: f64, h: f64) -> Result<()> {
+    pub fn do_step(&mut self, t: f64, h: f64) -> Result<bool> {
         if !(t.is_finite() && h.is_finite() && h > 0.0) {
             return Err(err(
                 ErrorKind::InvalidInput,
@@ -562,11 +565,11 @@ impl Instance {
             let target = (end - start).max(sim.time());
             sim.step_to_within(target, 8.0 * f64::EPSILON * (end.abs() + start.abs()))
         })();
-        self.log_warnings();
+        let warned = self.log_warnings();
         match result {
             Ok(()) => {
                 self.time = end;
-                Ok(())
+                Ok(warned)
             }
             Err(e) if e.kind() == ErrorKind::Numerical => {
                 self.mode = Mode::Error;

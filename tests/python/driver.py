@@ -3,10 +3,11 @@ process by the state tests)."""
 
 import json
 import sys
+from ctypes import byref
 
 from fmpy import read_model_description
-from fmpy.fmi2 import FMU2Slave
-from fmpy.fmi3 import FMU3Slave
+from fmpy.fmi2 import FMU2Slave, fmi2True
+from fmpy.fmi3 import FMU3Slave, fmi3Boolean, fmi3Float64, fmi3True
 
 
 class Master:
@@ -51,9 +52,17 @@ class Master:
         return self.fmu.getReal(vrs) if self.version == 2 else self.fmu.getFloat64(vrs)
 
     def step(self, h, t=None):
+        """DoStep from `t` (the master's time by default); returns the call's status (fmpy raises
+        on Discard, Error and Fatal, and lets OK and Warning through)."""
         t = self.t if t is None else t
-        self.fmu.doStep(currentCommunicationPoint=t, communicationStepSize=h)
+        if self.version == 2:
+            status = self.fmu.fmi2DoStep(self.fmu.component, t, h, fmi2True)
+        else:
+            flags = [fmi3Boolean() for _ in range(3)]
+            last = fmi3Float64()
+            status = self.fmu.fmi3DoStep(self.fmu.component, t, h, fmi3True, *(byref(f) for f in flags), byref(last))
         self.t = t + h
+        return status
 
     def free(self):
         self.fmu.terminate()

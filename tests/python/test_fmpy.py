@@ -84,26 +84,32 @@ def test_input_mode_driven_by_a_python_master(version, unzipped, md2, tmpdir_pat
 @pytest.mark.parametrize("version", [2, 3])
 def test_inputs_that_are_not_one_motion_are_logged_once(version, unzipped, md2, capfd):
     """The heave position input left at 0 while velocity and acceleration follow a harmonic
-    motion: one warning in the log naming the position, and the run goes on; the same run with
-    the position connected logs none."""
+    motion: one warning in the log naming the position, with debug logging on or off, the step
+    that finds it returns Warning and the run goes on; the same run with the position connected
+    logs none and every step returns OK."""
     mode = enum_value(md2, "MotionMode", "input")
+    ok, warning = (0, 1)
     for connected in (True, False):
-        m = Master(version, unzipped[version], ints={"motion.heave.mode": mode}, logging=True)
-        capfd.readouterr()
-        for k in range(10):
-            motion = input_motion(k * STEP)
-            if not connected:
-                motion["input.heave.position"] = 0.0
-            m.set_real(motion)
-            m.step(STEP)
-        out = capfd.readouterr()
-        text = out.out + out.err
-        m.free()
-        if connected:
-            assert "not the motion of one body" not in text, text
-        else:
-            assert text.count("not the motion of one body") == 1, text
-            assert "input.heave.position changed by 0.000000e0 m" in text, text
+        for logging in (True, False):
+            m = Master(version, unzipped[version], ints={"motion.heave.mode": mode}, logging=logging)
+            capfd.readouterr()
+            statuses = []
+            for k in range(10):
+                motion = input_motion(k * STEP)
+                if not connected:
+                    motion["input.heave.position"] = 0.0
+                m.set_real(motion)
+                statuses.append(m.step(STEP))
+            out = capfd.readouterr()
+            text = out.out + out.err
+            m.free()
+            if connected:
+                assert "not the motion of one body" not in text, text
+                assert statuses == [ok] * 10, statuses
+            else:
+                assert text.count("not the motion of one body") == 1, (logging, text)
+                assert "input.heave.position changed by 0.000000e0 m" in text, text
+                assert statuses.count(warning) == 1 and statuses.count(ok) == 9, statuses
 
 
 @pytest.mark.parametrize("version", [2, 3])
