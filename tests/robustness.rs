@@ -54,19 +54,26 @@ fn corrupted_states_are_rejected_without_panics() {
     let mut paths = std::collections::BTreeSet::new();
     for k in 0..runs {
         let mut b = blob.clone();
-        match k % 4 {
-            0 => {
-                let i = rng.below(b.len());
-                b[i] ^= 1 << rng.below(8);
-            }
-            1 => b.truncate(rng.below(b.len())),
-            2 => {
-                for _ in 0..1 + rng.below(16) {
+        // The first four reach each check of the header and the checksum for certain (the
+        // magic, the version, the announced length, a payload byte); random ones follow.
+        let targeted = [0, 8, 20, blob.len() - 9];
+        if k < targeted.len() {
+            b[targeted[k]] ^= 1;
+        } else {
+            match k % 4 {
+                0 => {
                     let i = rng.below(b.len());
-                    b[i] = rng.next() as u8;
+                    b[i] ^= 1 << rng.below(8);
                 }
+                1 => b.truncate(rng.below(b.len())),
+                2 => {
+                    for _ in 0..1 + rng.below(16) {
+                        let i = rng.below(b.len());
+                        b[i] = rng.next() as u8;
+                    }
+                }
+                _ => b = (0..rng.below(4096)).map(|_| rng.next() as u8).collect(),
             }
-            _ => b = (0..rng.below(4096)).map(|_| rng.next() as u8).collect(),
         }
         if b == blob {
             // A random byte equal to the one it replaces: not a corruption.
