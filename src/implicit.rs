@@ -399,6 +399,10 @@ pub struct Newton {
     every_length: bool,
 }
 
+/// Steps of one length in a row after which that length has a Jacobian of its own built: a
+/// master that changes its step for good pays for one after these, one that varies it never.
+pub const SETTLED_STEPS: usize = 4;
+
 /// Memory for the factorised Jacobians kept (most recently used first): those of equal internal
 /// steps of a few communication step lengths, and of the ladder lengths ([`ladder_step`]) a
 /// master that varies its step goes through (an adaptive master sweeping its step over a factor
@@ -448,28 +452,45 @@ impl Newton {
         &self.op
     }
 
-    /// The Jacobian a step of length `h` iterates with, after a step of length `previous`
-    /// (`None` for the first step of a run, or after a restore of a state saved before one):
-    /// the Jacobian of `h` itself when the two lengths are equal (but for the low 20 bits of their
-    /// mantissas, which equal steps computed from growing times differ in) or there
-    /// was none, which is every step of a run of equal steps; otherwise that of the nearest
-    /// ladder length ([`ladder_step`], within 1/16 of `h`). A master that varies its
-    /// communication step (an adaptive one, ECCO) would otherwise have a Jacobian built for
-    /// every step, which costs several steps: measured at the defaults, over the 251 steps of
-    /// 17 to 100 ms that libcosim's ECCO takes in 8 s of the forced heave, a step took 6.8 to
-    /// 8.6 times as long as one of equal steps of the mean length with a Jacobian per length (249
-    /// built), and 1.5 to 2.0 times with the ladder's (22 built, the cost of building them
-    /// included). As a preconditioner the ladder length's matrix contracts the Newton iteration
-    /// less, by at most `|1 - (h / h_q)^2|` <= 12.9% per correction for the stiffest modes;
-    /// measured on those steps the second correction was 3e-4 (median) to 9.8e-3 of the first,
-    /// so every step still took two, and the heave force stayed within 8.5e-11 of its range of
-    /// the run with a Jacobian per length (1.7e-9 with the step changing by 5% every step). The
-    /// choice is a function of the two lengths alone, so a restored run (which restores the
-    /// previous length) makes the same choices as an uninterrupted one.
-    pub fn jacobian(&mut self, h: Real, previous: Option<Real>) -> Result<Arc<FrozenJacobian>> {
+    /// The Jacobian a step of length `h` iterates with, and the steps of that length in a row it
+    /// ends, after `previous` (the length of the step before and the steps of that length in a
+    /// row it ended; `None` for the first step of a run, or after a restore of a state saved
+    /// before one). Lengths count as equal but for the low 20 bits of their mantissas, which
+    /// equal steps computed from growing times differ in. A step takes the Jacobian of its own
+    /// length when it is the first, or when its length has lasted [`SETTLED_STEPS`] steps in a
+    /// row, counting itself (a run of equal steps, from its first step on, the first step
+    /// counting as settled); otherwise that of the nearest ladder length ([`ladder_step`],
+    /// within 1/16 of `h`). A master that varies its communication step (an adaptive one, ECCO)
+    /// would otherwise have a Jacobian built for every step, or for every communication step
+    /// split into equal internal steps, which costs several steps: measured at the defaults,
+    /// over the 251 steps of 17 to 100 ms that libcosim's ECCO takes in 8 s of the forced heave,
+    /// a step took 6.8 to 8.6 times as long as one of equal steps of the mean length with a
+    /// Jacobian per length (249 built), and 1.5 to 2.0 times with the ladder's (22 built, the
+    /// cost of building them included). As a preconditioner the ladder length's matrix
+    /// contracts the Newton iteration less, by at most `|1 - (h / h_q)^2|` <= 12.9% per
+    /// correction for the stiffest modes; measured on those steps the second correction was
+    /// 3e-4 (median) to 9.8e-3 of the first, so every step still took two, and the heave force
+    /// stayed within 8.5e-11 of its range of the run with a Jacobian per length (1.7e-9 with the
+    /// step changing by 5% every step). The choice is a function of `h` and `previous` alone, so
+    /// a restored run (the state keeps `previous`) makes the same choices as an uninterrupted
+    /// one.
+    pub fn jacobian(
+        &mut self,
+        h: Real,
+        previous: Option<(Real, usize)>,
+    ) -> Result<(Arc<FrozenJacobian>, usize)> {
         let own = rounded_step(h);
-        let equal = self.every_length || previous.is_none_or(|p| rounded_step(p) == own);
-        self.factorised(if equal { own } else { ladder_step(h) })
+        let run = match previous {
+            None => SETTLED_STEPS,
+            Some((p, n)) if rounded_step(p) == own => (n + 1).min(SETTLED_STEPS),
+            Some(_) => 1,
+        };
+        let key = if self.every_length || run >= SETTLED_STEPS {
+            own
+        } else {
+            ladder_step(h)
+        };
+        Ok((self.factorised(key)?, run))
     }
 
     /// Build the Jacobian of every step length instead of the ladder's (for comparisons).
@@ -583,25 +604,46 @@ mod tests {
         let d = Mat::<Real>::from_fn(n, n, |i, k| if i == k { 1.0 + i as Real } else { 0.1 });
         let mut nw = Newton::new(FrozenOperator::new(d, &[0.0, 0.0, 0.3, 0.6], 9.81));
         let h = 0.3;
-        // The first step and steps equal to the previous one (to their last bits) take their own.
-        assert_eq!(nw.jacobian(h, None).unwrap().step(), rounded_step(h));
+        // The first step and steps equal to it (to their last bits) take their own.
+        let (j, run) = nw.jacobian(h, None).unwrap();
+        assert_eq!((j.step(), run), (rounded_step(h), SETTLED_STEPS));
         let h2 = 0.7 * h + 0.3 * h; // h but for its last bits
-        assert_eq!(nw.jacobian(h2, Some(h)).unwrap().step(), rounded_step(h));
+        let (j, run) = nw.jacobian(h2, Some((h, run))).unwrap();
+        assert_eq!((j.step(), run), (rounded_step(h), SETTLED_STEPS));
         assert_eq!(nw.built(), 1);
         // Lengths that change from step to step share the ladder's.
-        let mut prev = h;
+        let mut prev = (h, run);
         for k in 1..=40 {
             let hk = h * (1.0 + 0.01 * k as Real);
-            let j = nw.jacobian(hk, Some(prev)).unwrap();
-            assert_eq!(j.step(), ladder_step(hk));
-            prev = hk;
+            let (j, run) = nw.jacobian(hk, Some(prev)).unwrap();
+            assert_eq!((j.step(), run), (ladder_step(hk), 1));
+            prev = (hk, run);
         }
         // 0.303 to 0.42, where the ladder is 0.25 + k / 32: 0.3125 to 0.40625, four.
         assert_eq!(nw.built(), 1 + 4, "built");
-        let ladder = nw.built();
+        // A length kept from then on takes the ladder's until it has lasted SETTLED_STEPS steps,
+        // then its own.
+        let hn = 0.37;
+        for n in 1..=SETTLED_STEPS + 2 {
+            let (j, run) = nw.jacobian(hn, Some(prev)).unwrap();
+            assert_eq!(run, n.min(SETTLED_STEPS));
+            let own = n >= SETTLED_STEPS;
+            assert_eq!(
+                j.step(),
+                if own {
+                    rounded_step(hn)
+                } else {
+                    ladder_step(hn)
+                },
+                "{n}"
+            );
+            prev = (hn, run);
+        }
+        assert_eq!(nw.built(), 1 + 4 + 1, "built");
+        let built = nw.built();
         nw.build_every_length();
-        nw.jacobian(h * 1.001, Some(h)).unwrap();
-        assert_eq!(nw.built(), ladder + 1);
+        nw.jacobian(h * 1.001, Some((h, 1))).unwrap();
+        assert_eq!(nw.built(), built + 1);
     }
 
     /// On a diagonal D (independent oscillators, omega^2 = g d) one Newton step from any start

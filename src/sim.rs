@@ -273,9 +273,10 @@ pub struct Simulation {
     rigid: RigidBody,
     explicit_coupling: bool,
     newton: Option<Newton>,
-    /// The length of the last internal step (none before the first): a step of another length
-    /// iterates with a ladder length's Jacobian ([`Newton::jacobian`]).
-    previous_step: Option<Real>,
+    /// The length of the last internal step and the steps of that length in a row it ended
+    /// (none before the first), from which the next step chooses its Newton matrix
+    /// ([`Newton::jacobian`]).
+    previous_step: Option<(Real, usize)>,
     /// The internal step (`solver.step`, or its automatic value).
     step: Real,
 }
@@ -1654,11 +1655,13 @@ impl Simulation {
         // forcing's rate of the last step, J0 dy = h y0' + (h^2/2 - h^3/12 L0) f',
         // f' = y0'' - L0 y0'; without it (large grids) the Taylor predictor.
         let previous = self.previous_step;
-        let jacobian = self
-            .newton
-            .as_mut()
-            .map(|nw| nw.jacobian(h, previous))
-            .transpose()?;
+        let (jacobian, run) = match self.newton.as_mut() {
+            Some(nw) => {
+                let (j, run) = nw.jacobian(h, previous)?;
+                (Some(j), run)
+            }
+            None => (None, 1),
+        };
         if let (Some(j), Some(nw)) = (&jacobian, &self.newton) {
             let r = nw.operator().predictor_rhs(&y0d1, &y0d2, h);
             let dy = j.solve(&r);
@@ -1796,7 +1799,7 @@ impl Simulation {
         if let Ok(b) = Arc::try_unwrap(old_block) {
             self.spare.0 = Some(b);
         }
-        self.previous_step = Some(h);
+        self.previous_step = Some((h, run));
         self.profile.steps += 1;
         Ok(())
     }
@@ -1835,8 +1838,10 @@ impl Simulation {
             payload.extend_from_slice(v);
         }
         payload.extend(self.outputs.to_vec());
-        // The last step's length (0 before the first), which chooses the next step's Jacobian.
-        payload.push(self.previous_step.unwrap_or(0.0));
+        // The last step's length and the steps of that length in a row (0, 0 before the first),
+        // from which the next step chooses its Jacobian.
+        let (p, n) = self.previous_step.unwrap_or((0.0, 0));
+        payload.extend([p, n as f64]);
         let mut v = Vec::with_capacity(32 + 8 * payload.len());
         v.extend_from_slice(STATE_MAGIC);
         v.extend_from_slice(&STATE_VERSION.to_le_bytes());
@@ -1889,7 +1894,7 @@ impl Simulation {
             .map(|k| f64::from_le_bytes(blob[28 + 8 * k..36 + 8 * k].try_into().unwrap()))
             .collect();
         let nf = self.zeta.len();
-        if vals.len() != 2 + 12 + 9 + 1 + 7 * nf + OUTPUT_LEN + 1 || vals[23] != nf as f64 {
+        if vals.len() != 2 + 12 + 9 + 1 + 7 * nf + OUTPUT_LEN + 2 || vals[23] != nf as f64 {
             return Err(bad(
                 "its free-surface size does not match this simulation".into()
             ));
@@ -1901,9 +1906,15 @@ impl Simulation {
         if y.windows(2).any(|w| w[1] <= w[0]) {
             return Err(bad("its free-surface nodes are not in order".into()));
         }
-        let previous_step = vals[vals.len() - 1];
-        if previous_step < 0.0 {
-            return Err(bad("its last step length is negative".into()));
+        let (previous_step, run) = (vals[vals.len() - 2], vals[vals.len() - 1]);
+        if previous_step < 0.0
+            || run < 0.0
+            || run.fract() != 0.0
+            || (previous_step > 0.0) != (run > 0.0)
+        {
+            return Err(bad(format!(
+                "its last step (length {previous_step} s, {run} in a row) is not one a run takes"
+            )));
         }
         self.time = vals[0];
         self.input_time = vals[1];
@@ -1938,8 +1949,8 @@ impl Simulation {
         self.phi = take();
         self.d1 = [take(), take()];
         self.d2 = [take(), take()];
-        self.outputs = Outputs::from_slice(&vals[24 + 7 * nf..vals.len() - 1]);
-        self.previous_step = (previous_step > 0.0).then_some(previous_step);
+        self.outputs = Outputs::from_slice(&vals[24 + 7 * nf..vals.len() - 2]);
+        self.previous_step = (previous_step > 0.0).then_some((previous_step, run as usize));
         self.geometry = None;
         self.last_eval = None;
         Ok(())

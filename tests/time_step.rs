@@ -229,3 +229,40 @@ fn varying_steps_build_few_jacobians_and_restore_bit_for_bit() {
         assert_eq!(r.outputs().force_total, *f, "at t = {t}");
     }
 }
+
+#[test]
+fn varying_communication_steps_split_into_internal_steps_build_no_jacobian_each() {
+    // Communication steps of about 1.5 `solver.step`, each split into two equal internal steps,
+    // of a different length every time: the second internal step repeats the first's length,
+    // but a length that has not lasted `SETTLED_STEPS` steps still takes the ladder's Jacobian
+    // (before, every communication step built one). A length kept from then on gets its own.
+    let mut c = Config::default();
+    c.mesh.body_panels = 40;
+    c.mesh.fs_nodes_per_wavelength = 10.0;
+    let mut s = Simulation::new(c).unwrap();
+    let span = 1.5 * s.step();
+    let mut t = 0.0;
+    for k in 0..60 {
+        t += span * (1.0 + 0.05 * (0.7 * k as f64).sin());
+        s.step_to(t).unwrap();
+    }
+    assert_eq!(s.profile().steps, 120);
+    let built = s.free_surface_jacobians();
+    println!("60 communication steps of two internal steps: {built} Jacobians");
+    assert!(built <= 4, "{built}");
+    // A length kept from then on (two internal steps of 0.65 `solver.step` a communication
+    // step): the ladder's Jacobian until it has lasted SETTLED_STEPS internal steps, then its
+    // own, built once (and the ladder's, if none was near): one or two in all, none after.
+    let settled = accpot::implicit::SETTLED_STEPS;
+    for _ in 0..settled {
+        t += 1.3 * s.step();
+        s.step_to(t).unwrap();
+    }
+    let after = s.free_surface_jacobians() - built;
+    assert!((1..=2).contains(&after), "{after}");
+    for _ in 0..settled {
+        t += 1.3 * s.step();
+        s.step_to(t).unwrap();
+    }
+    assert_eq!(s.free_surface_jacobians() - built, after);
+}
