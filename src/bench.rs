@@ -248,9 +248,12 @@ pub fn varying_steps() -> Result<VaryingSteps> {
         }
         varying += t0.elapsed();
         jacobians += sim.free_surface_jacobians() - built;
-        // Back to the equal steps' own length (one Jacobian, kept).
-        t += h;
-        sim.step_to(t)?;
+        // Back to the equal steps' own Jacobian (kept), which a length takes once it has lasted
+        // SETTLED_STEPS steps: the timed equal steps are all settled ones.
+        for _ in 0..crate::implicit::SETTLED_STEPS {
+            t += h;
+            sim.step_to(t)?;
+        }
     }
     let steps = per_batch * BATCHES;
     Ok(VaryingSteps {
