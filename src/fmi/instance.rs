@@ -525,7 +525,8 @@ impl Instance {
         Ok(())
     }
 
-    /// `DoStep` from the master's `t` to `t + h`, sub-stepped by the simulation.
+    /// `DoStep` from the master's `t` to `t + h`, sub-stepped by the simulation; whether it
+    /// logged warnings (the export returns `Warning` then).
     pub fn do_step(&mut self, t: f64, h: f64) -> Result<bool> {
         if !(t.is_finite() && h.is_finite() && h > 0.0) {
             return Err(err(
