@@ -154,7 +154,7 @@ def jacobi_in_fmpy(steps, feedback=False):
     return {n: np.array(v) for n, v in out.items()}
 
 
-def assert_couples_the_vessel(res, lag_at_least):
+def assert_couples_the_vessel(res):
     """The host-side force `F* - M* a`, from the hydro instance's memory force and impulsive
     added mass with the vessel's own acceleration, is the vessel's force to 1e-3 of its range;
     the total force as transferred carries the acceleration held over the step."""
@@ -164,7 +164,7 @@ def assert_couples_the_vessel(res, lag_at_least):
             - np.asarray(res["hydro:impulsive_added_mass.heave_heave"]) * np.asarray(res["vessel:body.heave.acceleration"]))
     assert np.max(np.abs(host - vessel)) <= 1e-3 * span, (np.max(np.abs(host - vessel)), span)
     lagged = np.max(np.abs(np.asarray(res["hydro:force.heave.total"]) - vessel))
-    assert lagged > lag_at_least * span, (lagged, span)
+    assert lagged > 0.05 * span, (lagged, span)
     return np.max(np.abs(host - vessel)) / span, lagged / span
 
 
@@ -184,7 +184,7 @@ def test_libcosim_drives_an_input_mode_instance_from_another_and_the_memory_forc
     n = len(res["time"])
     assert n >= n_steps, res["time"]
     assert_series_equal(res, ref, names, n)
-    assert_couples_the_vessel(res, lag_at_least=0.05)
+    assert_couples_the_vessel(res)
 
 
 def test_libcosim_ecco_varies_the_step_and_the_hydro_instance_follows():
@@ -201,7 +201,7 @@ def test_libcosim_ecco_varies_the_step_and_the_hydro_instance_follows():
     assert steps_ns.min() < 0.5 * steps_ns.max(), (steps_ns.min(), steps_ns.max())
     ref = jacobi_in_fmpy([(a / 1e9, (b - a) / 1e9) for a, b in zip(t_ns, t_ns[1:])], feedback=True)
     assert_series_equal(res, ref, names, len(t_ns))
-    print("host-side force off by %.1e of the range, the transferred total by %.1e" % assert_couples_the_vessel(res, lag_at_least=0.05))
+    print("host-side force off by %.1e of the range, the transferred total by %.1e" % assert_couples_the_vessel(res))
 
 
 def test_ecos_runs_both_fmus_like_fmpy():
