@@ -375,3 +375,35 @@ fn a_recorded_motion_reproduces_the_forced_run() {
     assert!(err.contains("/nonexistent/heave.csv"), "{err}");
     std::fs::remove_dir_all(&dir).ok();
 }
+
+#[test]
+fn a_reader_that_stops_early_is_no_crash_and_a_full_disk_is_an_error() {
+    use std::process::Stdio;
+    // `accpot simulate | head -1`: the reader closes the pipe before the output is written.
+    let mut child = Command::new(env!("CARGO_BIN_EXE_accpot"))
+        .arg("simulate")
+        .stdout(Stdio::piped())
+        .stderr(Stdio::piped())
+        .spawn()
+        .expect("run accpot");
+    drop(child.stdout.take());
+    let out = child.wait_with_output().expect("wait for accpot");
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(0), "{err}");
+    assert!(err.is_empty(), "{err}");
+    // Output that cannot be written is an error with the reason, not a panic.
+    let full = std::path::Path::new("/dev/full");
+    if full.exists() {
+        let out = Command::new(env!("CARGO_BIN_EXE_accpot"))
+            .arg("help")
+            .stdout(std::fs::File::create(full).expect("open /dev/full"))
+            .output()
+            .expect("run accpot");
+        let err = String::from_utf8_lossy(&out.stderr);
+        assert_eq!(out.status.code(), Some(2), "{err}");
+        assert!(
+            err.starts_with("accpot: error: cannot write the output:") && !err.contains("panicked"),
+            "{err}"
+        );
+    }
+}

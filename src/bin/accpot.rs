@@ -6,6 +6,7 @@ use accpot::config::{Config, Dof, Formulation, MotionMode, SectionShape, Waterli
 use accpot::record::MotionRecord;
 use accpot::report::{csv, json_array, json_number, json_string};
 use accpot::{Error, ErrorKind, Result, Simulation};
+use std::io::Write;
 use std::path::PathBuf;
 use std::process::ExitCode;
 
@@ -478,15 +479,29 @@ fn run(args: &[String]) -> Result<String> {
     }
 }
 
+/// Print a message on stderr; an error in doing so has nowhere left to go.
+fn complain(message: &str) {
+    let _ = writeln!(std::io::stderr(), "accpot: error: {message}");
+}
+
 fn main() -> ExitCode {
     let args: Vec<String> = std::env::args().skip(1).collect();
     match run(&args) {
         Ok(s) => {
-            print!("{s}");
-            ExitCode::SUCCESS
+            let mut out = std::io::stdout().lock();
+            match out.write_all(s.as_bytes()).and_then(|()| out.flush()) {
+                Ok(()) => ExitCode::SUCCESS,
+                // The reader has stopped (`accpot simulate | head`): nothing is lost that it
+                // wanted.
+                Err(e) if e.kind() == std::io::ErrorKind::BrokenPipe => ExitCode::SUCCESS,
+                Err(e) => {
+                    complain(&format!("cannot write the output: {e}"));
+                    ExitCode::from(2)
+                }
+            }
         }
         Err(e) => {
-            eprintln!("accpot: error: {e}");
+            complain(&e.to_string());
             ExitCode::from(2)
         }
     }
