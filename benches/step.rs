@@ -7,7 +7,19 @@
 //!     cargo bench [-- --json]
 
 fn main() {
-    let json = std::env::args().any(|a| a == "--json");
+    let args: Vec<String> = std::env::args().skip(1).collect();
+    // The library's side of the FMU-over-library benchmark, run by the benchmark itself.
+    if let Some(r) = accpot::bench::library_run_from_args(&args) {
+        match r {
+            Ok(s) => print!("{s}"),
+            Err(e) => {
+                eprintln!("bench: {e}");
+                std::process::exit(2);
+            }
+        }
+        return;
+    }
+    let json = args.iter().any(|a| a == "--json");
     match accpot::bench::run(json, &[50, 100, 200, 400, 800]) {
         Ok(s) => print!("{s}"),
         Err(e) => {

@@ -9,11 +9,11 @@ communication step STEP, reading every output after each step, the way fmpy's ow
 (unzipping the FMU and loading its library are not timed: they are the program start of the
 library run); beside the wall time, the CPU time of the calling thread over the same span
 (`time.thread_time`: the FMU computes on the thread that calls it), which leaves out the time
-other jobs held the core. Before the timed run, an untimed one of WARM_UP_STEPS steps in the same process
-instantiates and frees the FMU once, so that both sides are timed warm: `accpot bench` times the
-library inside its own long-running process, whose code pages, heap and faer's thread-local
-buffers are already in place, while this script is a fresh process each time. Prints one JSON
-object: seconds, cpu_seconds, steps, the final time and the final heave force.
+other jobs held the core. Before the timed run, an untimed one of WARM_UP_STEPS steps in the
+same process instantiates and frees the FMU once; `accpot bench --library-run STOP STEP`
+(`accpot::bench::library_run`) does the same with the library in a process of its own, so that
+the two sides are timed alike. Prints one JSON object: seconds, cpu_seconds, steps, the final
+time and the final heave force.
 """
 
 import json

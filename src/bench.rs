@@ -28,9 +28,11 @@
 //! `examples/fmpy_timing.py` runs the paper's forced heave at the defaults (their free surface of
 //! eight wavelengths, not the paper's four) in fmpy for
 //! [`FMU_PERIODS`] periods at a communication step of T/50, and the same run is timed through
-//! `Simulation::step_to` at the same communication points; the two alternate [`FMU_REPEATS`]
-//! times and `fmu_over_library` is the ratio of the fastest of each (`fmu_over_library_cpu` the
-//! same in CPU time of the computing thread, which leaves out the time other jobs held the core).
+//! `Simulation::step_to` at the same communication points ([`library_run`], this program run
+//! again with [`LIBRARY_RUN`]); each run is a process of its own with the same warm-up, the two
+//! alternate [`FMU_REPEATS`] times and `fmu_over_library` is the ratio of the fastest of each
+//! (`fmu_over_library_cpu` the same in CPU time of the computing thread, which leaves out the
+//! time other jobs held the core).
 //! Where either is missing the figure is `null` and `not_measured` says why.
 
 use crate::analysis::forced_coefficients;
@@ -458,7 +460,7 @@ pub struct FmuTiming {
 }
 
 /// Alternating runs of the FMU and the library; the fastest of each is reported.
-pub const FMU_REPEATS: usize = 5;
+pub const FMU_REPEATS: usize = 8;
 /// Periods simulated by each run.
 pub const FMU_PERIODS: usize = 6;
 
@@ -481,16 +483,123 @@ fn fmu_and_python() -> (PathBuf, PathBuf) {
     )
 }
 
-/// One number of the flat JSON object the timing script prints.
+/// One number of the flat JSON object a timing run prints.
 fn json_field(text: &str, key: &str) -> Option<f64> {
     let v: serde_json::Value = serde_json::from_str(text.trim()).ok()?;
     v.get(key)?.as_f64()
 }
 
+/// The option that makes `accpot bench` (and the binary of `cargo bench`) the library's side of
+/// [`fmu_over_library`]: `bench --library-run STOP STEP` runs [`library_run`] and prints its
+/// JSON object.
+pub const LIBRARY_RUN: &str = "--library-run";
+
+/// Steps of the untimed run that each side of [`fmu_over_library`] makes in its process before
+/// the timed one (as `examples/fmpy_timing.py`).
+pub const WARM_UP_STEPS: usize = 20;
+
+/// `Some` when `args` (a program's arguments) ask for [`library_run`]: [`LIBRARY_RUN`] followed
+/// by STOP and STEP, anywhere among them.
+pub fn library_run_from_args(args: &[String]) -> Option<Result<String>> {
+    let k = args.iter().position(|a| a == LIBRARY_RUN)?;
+    let number = |i: usize, name: &str| -> Result<f64> {
+        let text = args.get(i).ok_or_else(|| {
+            crate::error::Error::new(
+                crate::error::ErrorKind::InvalidInput,
+                format!("{LIBRARY_RUN} needs STOP and STEP (missing {name})"),
+            )
+        })?;
+        text.parse::<f64>()
+            .ok()
+            .filter(|v| v.is_finite() && *v > 0.0)
+            .ok_or_else(|| {
+                crate::error::Error::new(
+                    crate::error::ErrorKind::InvalidInput,
+                    format!("{LIBRARY_RUN}: {name} `{text}` is not a positive number"),
+                )
+            })
+    };
+    Some(number(k + 1, "STOP").and_then(|stop| library_run(stop, number(k + 2, "STEP")?)))
+}
+
+/// The library's side of [`fmu_over_library`], in the calling process, the counterpart of
+/// `examples/fmpy_timing.py`: an untimed run of [`WARM_UP_STEPS`] steps (a simulation made and
+/// dropped), then the timed one, from `Simulation::new` to the last `step_to` at the
+/// communication points `k STEP + STEP` up to STOP, every output copied after each step. The
+/// JSON object the script prints: seconds, cpu_seconds (this thread's, where the system
+/// reports it), steps, time and the final heave force.
+pub fn library_run(stop: f64, step: f64) -> Result<String> {
+    let steps = (stop / step).round() as usize;
+    let run = |steps: usize| -> Result<(f64, Option<f64>, f64)> {
+        let c0 = thread_cpu_time();
+        let t0 = Instant::now();
+        let mut sim = Simulation::new(Config::default())?;
+        let mut outputs = sim.outputs().clone();
+        for k in 0..steps {
+            // The FMU's arithmetic: currentCommunicationPoint + communicationStepSize.
+            sim.step_to(k as f64 * step + step)?;
+            outputs = sim.outputs().clone();
+        }
+        let seconds = t0.elapsed().as_secs_f64();
+        let cpu = c0
+            .zip(thread_cpu_time())
+            .map(|(a, b)| (b - a).as_secs_f64());
+        let force = std::hint::black_box(outputs).force_total[Dof::Heave.index()];
+        Ok((seconds, cpu, force))
+    };
+    run(WARM_UP_STEPS.min(steps))?;
+    let (seconds, cpu, force) = run(steps)?;
+    Ok(format!(
+        "{{\"seconds\": {}, \"cpu_seconds\": {}, \"steps\": {steps}, \"time\": {}, \"force_heave_total\": {}}}\n",
+        json_number(seconds),
+        cpu.map_or_else(|| "null".to_string(), json_number),
+        json_number(steps as f64 * step),
+        json_number(force),
+    ))
+}
+
+/// One timed run of a side of [`fmu_over_library`]: the program and its arguments, and what it
+/// printed: (seconds, CPU seconds, final heave force).
+fn timed_run(
+    program: &std::path::Path,
+    args: &[String],
+    steps: usize,
+) -> std::result::Result<(f64, Option<f64>, f64), String> {
+    let what = || format!("{} {}", program.display(), args.join(" "));
+    let out = std::process::Command::new(program)
+        .args(args)
+        .output()
+        .map_err(|e| format!("cannot run {}: {e}", what()))?;
+    let text = String::from_utf8_lossy(&out.stdout);
+    if !out.status.success() {
+        return Err(format!(
+            "{} failed ({}): {}",
+            what(),
+            out.status,
+            String::from_utf8_lossy(&out.stderr).trim()
+        ));
+    }
+    let seconds = json_field(&text, "seconds")
+        .ok_or_else(|| format!("{} printed no wall time: {text}", what()))?;
+    let got_steps = json_field(&text, "steps").unwrap_or(f64::NAN);
+    if got_steps != steps as f64 {
+        return Err(format!("{} made {got_steps} steps, not {steps}", what()));
+    }
+    Ok((
+        seconds,
+        json_field(&text, "cpu_seconds"),
+        json_field(&text, "force_heave_total").unwrap_or(f64::NAN),
+    ))
+}
+
 /// The paper's forced heave at the defaults for [`FMU_PERIODS`] periods at a communication
 /// step of T/50, driven by fmpy (`examples/fmpy_timing.py`, FMI 2.0 co-simulation, every
 /// output read after each step) and through `Simulation::step_to` at the same communication
-/// points (every output copied after each step). `Err` says why it was not measured.
+/// points (every output copied after each step, [`library_run`]). Each run is a process of its
+/// own (this program again, with [`LIBRARY_RUN`], for the library), with the same warm-up,
+/// the two sides alternating: a long-running process that has already made larger
+/// simulations keeps a heap grown to their size, which a fresh one has to grow and fault in
+/// first. `Err` says why it was not measured.
 pub fn fmu_over_library() -> std::result::Result<FmuTiming, String> {
     let (fmu, python) = fmu_and_python();
     let script = repository_root().join("examples/fmpy_timing.py");
@@ -506,67 +615,47 @@ pub fn fmu_over_library() -> std::result::Result<FmuTiming, String> {
             python.display()
         ));
     }
+    let this = std::env::current_exe()
+        .map_err(|e| format!("cannot find this program to run the library's side: {e}"))?;
     let period = 2.0 * std::f64::consts::PI / SIGMA;
     let step = period / 50.0;
     let steps = FMU_PERIODS * 50;
     let stop = steps as f64 * step;
-    let mut fmu_best = f64::INFINITY;
-    let mut lib_best = f64::INFINITY;
+    let fmu_args = [
+        script.display().to_string(),
+        fmu.display().to_string(),
+        format!("{stop}"),
+        format!("{step}"),
+    ];
+    let lib_args = [
+        "bench".to_string(),
+        LIBRARY_RUN.to_string(),
+        format!("{stop}"),
+        format!("{step}"),
+    ];
+    let mut best = [f64::INFINITY; 2];
     let mut cpu_best = Some([f64::INFINITY; 2]);
     let mut final_force = [f64::NAN; 2];
     for _ in 0..FMU_REPEATS {
-        let out = std::process::Command::new(&python)
-            .arg(&script)
-            .arg(&fmu)
-            .arg(format!("{stop}"))
-            .arg(format!("{step}"))
-            .output()
-            .map_err(|e| format!("cannot run {}: {e}", python.display()))?;
-        let text = String::from_utf8_lossy(&out.stdout);
-        if !out.status.success() {
-            return Err(format!(
-                "{} {} failed ({}): {}",
-                python.display(),
-                script.display(),
-                out.status,
-                String::from_utf8_lossy(&out.stderr).trim()
-            ));
+        let runs = [
+            timed_run(&python, &fmu_args, steps)?,
+            timed_run(&this, &lib_args, steps)?,
+        ];
+        for (i, (seconds, cpu, force)) in runs.iter().enumerate() {
+            best[i] = best[i].min(*seconds);
+            final_force[i] = *force;
+            cpu_best = match (cpu_best, cpu) {
+                (Some(mut c), Some(s)) => {
+                    c[i] = c[i].min(*s);
+                    Some(c)
+                }
+                _ => None,
+            };
         }
-        let seconds = json_field(&text, "seconds")
-            .ok_or_else(|| format!("the timing script printed no wall time: {text}"))?;
-        let got_steps = json_field(&text, "steps").unwrap_or(f64::NAN);
-        if got_steps != steps as f64 {
-            return Err(format!(
-                "the timing script made {got_steps} steps, not {steps}"
-            ));
-        }
-        fmu_best = fmu_best.min(seconds);
-        let fmu_cpu = json_field(&text, "cpu_seconds");
-        final_force[0] = json_field(&text, "force_heave_total").unwrap_or(f64::NAN);
-
-        let c0 = thread_cpu_time();
-        let t0 = Instant::now();
-        let mut sim = Simulation::new(Config::default()).map_err(|e| e.to_string())?;
-        let mut outputs = sim.outputs().clone();
-        for k in 0..steps {
-            // The FMU's arithmetic: currentCommunicationPoint + communicationStepSize.
-            sim.step_to(k as f64 * step + step)
-                .map_err(|e| e.to_string())?;
-            outputs = sim.outputs().clone();
-        }
-        lib_best = lib_best.min(t0.elapsed().as_secs_f64());
-        let lib_cpu = c0
-            .zip(thread_cpu_time())
-            .map(|(a, b)| (b - a).as_secs_f64());
-        cpu_best = match (cpu_best, fmu_cpu, lib_cpu) {
-            (Some([f, l]), Some(a), Some(b)) => Some([f.min(a), l.min(b)]),
-            _ => None,
-        };
-        final_force[1] = std::hint::black_box(outputs).force_total[Dof::Heave.index()];
     }
     Ok(FmuTiming {
-        fmu_seconds: fmu_best,
-        library_seconds: lib_best,
+        fmu_seconds: best[0],
+        library_seconds: best[1],
         cpu_seconds: cpu_best,
         step,
         steps,
@@ -890,4 +979,58 @@ pub fn run(json: bool, sweep: &[usize]) -> Result<String> {
         Err(why) => s += &format!("\nFMU over library not measured: {why}\n"),
     }
     Ok(s)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn args(a: &[&str]) -> Vec<String> {
+        a.iter().map(|s| s.to_string()).collect()
+    }
+
+    #[test]
+    fn the_library_run_is_asked_for_by_its_option_alone() {
+        assert!(library_run_from_args(&args(&["--json"])).is_none());
+        assert!(library_run_from_args(&args(&[])).is_none());
+        for (bad, named) in [
+            (&["bench", LIBRARY_RUN][..], "missing STOP"),
+            (&[LIBRARY_RUN, "1"][..], "missing STEP"),
+            (&[LIBRARY_RUN, "x", "1"][..], "STOP `x`"),
+            (&[LIBRARY_RUN, "1", "-0.1"][..], "STEP `-0.1`"),
+            (&[LIBRARY_RUN, "1", "nan"][..], "STEP `nan`"),
+        ] {
+            let e = library_run_from_args(&args(bad))
+                .expect("asked for")
+                .expect_err("refused");
+            assert!(e.to_string().contains(named), "{e}");
+        }
+    }
+
+    #[test]
+    fn the_library_run_prints_what_the_fmu_side_prints() {
+        let step = 2.0 * std::f64::consts::PI / SIGMA / 50.0;
+        let text = library_run_from_args(&args(&[
+            "bench",
+            LIBRARY_RUN,
+            &format!("{}", 3.0 * step),
+            &format!("{step}"),
+        ]))
+        .expect("asked for")
+        .expect("runs");
+        assert_eq!(json_field(&text, "steps"), Some(3.0));
+        assert!(
+            json_field(&text, "seconds").is_some_and(|s| s > 0.0),
+            "{text}"
+        );
+        // The same three steps through the library: the same force, every digit.
+        let mut sim = Simulation::new(Config::default()).unwrap();
+        for k in 0..3 {
+            sim.step_to(k as f64 * step + step).unwrap();
+        }
+        assert_eq!(
+            json_field(&text, "force_heave_total"),
+            Some(sim.outputs().force_total[Dof::Heave.index()])
+        );
+    }
 }

@@ -441,6 +441,10 @@ fn run(args: &[String]) -> Result<String> {
     match cmd {
         "help" | "--help" | "-h" => Ok(HELP.to_string()),
         "bench" => {
+            // The library's side of the FMU-over-library benchmark, run by the benchmark itself.
+            if let Some(r) = accpot::bench::library_run_from_args(&args[1..]) {
+                return r;
+            }
             let json = args.iter().any(|a| a == "--json");
             if let Some(bad_arg) = args[1..].iter().find(|a| *a != "--json") {
                 return Err(bad(format!(
