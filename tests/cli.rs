@@ -407,3 +407,69 @@ fn a_reader_that_stops_early_is_no_crash_and_a_full_disk_is_an_error() {
         );
     }
 }
+
+/// The main job of the README (`cargo run --release -- demo`): the paper's forced heave against
+/// the frequency-domain reference, its time series, coefficients and plot.
+#[test]
+fn the_demo_prints_the_comparison_and_writes_its_three_files() {
+    let dir = std::env::temp_dir().join(format!("accpot-cli-demo-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    let (code, out, err) = accpot(&["demo", "--out", dir.to_str().expect("utf-8 path")]);
+    assert_eq!(code, 0, "{err}");
+    // The coefficients as printed, against the reference (2% on added mass, 3% on damping, as
+    // the paper cases in tests/reference_cases.rs).
+    let (a_ref, b_ref) = accpot::demo::reference("semicircle", 1, 1).expect("reference");
+    let printed = |label: &str| -> [f64; 3] {
+        let line = out
+            .lines()
+            .find(|l| l.starts_with(label))
+            .unwrap_or_else(|| panic!("no `{label}` line in\n{out}"));
+        let v: Vec<f64> = line[label.len()..]
+            .split_whitespace()
+            .map(|w| w.trim_end_matches('%').parse().expect("a number"))
+            .collect();
+        [v[0], v[1], v[2]]
+    };
+    let [a, a_printed_ref, a_err] = printed("added mass a33 [m2]");
+    let [b, b_printed_ref, b_err] = printed("damping b33 [m2/s]");
+    assert!((a_printed_ref - a_ref).abs() < 1e-4 && (b_printed_ref - b_ref).abs() < 1e-4);
+    assert!((a / a_ref - 1.0).abs() < 0.02, "a33 {a} vs {a_ref}");
+    assert!((b / b_ref - 1.0).abs() < 0.03, "b33 {b} vs {b_ref}");
+    assert!((a_err - 100.0 * (a / a_ref - 1.0)).abs() < 0.01, "{out}");
+    assert!((b_err - 100.0 * (b / b_ref - 1.0)).abs() < 0.01, "{out}");
+    // The JSON holds the same coefficients.
+    let json = std::fs::read_to_string(dir.join("demo.json")).expect("demo.json");
+    let v: serde_json::Value = serde_json::from_str(json.trim()).expect("one JSON object");
+    let rho = 1025.0;
+    let a_json = v["added_mass"][1].as_f64().expect("added_mass") / rho;
+    let b_json = v["damping"][1].as_f64().expect("damping") / rho;
+    assert!(
+        (a_json - a).abs() < 1e-4 && (b_json - b).abs() < 1e-4,
+        "{json}"
+    );
+    // The time series: a header of named columns and one finite row per step, ending after
+    // seven periods.
+    let csv = std::fs::read_to_string(dir.join("demo.csv")).expect("demo.csv");
+    let c = columns(&csv);
+    let time = &c["time"];
+    assert!(time.len() > 100, "{} rows", time.len());
+    let period = 2.0 * std::f64::consts::PI / 1.6;
+    assert!((time[time.len() - 1] - 7.0 * period).abs() < 1e-9 * period);
+    for name in [
+        "body.heave.position",
+        "force.heave.total",
+        "force.heave.memory",
+    ] {
+        assert!(c[name].iter().all(|x| x.is_finite()), "{name}");
+    }
+    let heave = c["body.heave.position"]
+        .iter()
+        .fold(0.0_f64, |m, x| m.max(x.abs()));
+    assert!((heave - 0.1).abs() < 1e-3, "heave amplitude {heave}");
+    // The plot: a PNG of the documented size.
+    let png = std::fs::read(dir.join("demo.png")).expect("demo.png");
+    assert_eq!(&png[..8], b"\x89PNG\r\n\x1a\n");
+    let be = |i: usize| u32::from_be_bytes(png[i..i + 4].try_into().unwrap());
+    assert_eq!((be(16), be(20)), (1400, 900));
+    let _ = std::fs::remove_dir_all(&dir);
+}
