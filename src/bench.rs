@@ -529,7 +529,14 @@ pub fn library_run_from_args(args: &[String]) -> Option<Result<String>> {
 /// JSON object the script prints: seconds, cpu_seconds (this thread's, where the system
 /// reports it), steps, time and the final heave force.
 pub fn library_run(stop: f64, step: f64) -> Result<String> {
-    let steps = (stop / step).round() as usize;
+    let ratio = (stop / step).round();
+    if !(1.0..=1e6).contains(&ratio) {
+        return Err(crate::error::Error::new(
+            crate::error::ErrorKind::InvalidInput,
+            format!("{LIBRARY_RUN}: STOP / STEP = {stop} / {step} must be 1 to 1e6 steps"),
+        ));
+    }
+    let steps = ratio as usize;
     let run = |steps: usize| -> Result<(f64, Option<f64>, f64)> {
         let c0 = thread_cpu_time();
         let t0 = Instant::now();
@@ -999,6 +1006,8 @@ mod tests {
             (&[LIBRARY_RUN, "x", "1"][..], "STOP `x`"),
             (&[LIBRARY_RUN, "1", "-0.1"][..], "STEP `-0.1`"),
             (&[LIBRARY_RUN, "1", "nan"][..], "STEP `nan`"),
+            (&[LIBRARY_RUN, "1", "3"][..], "1 to 1e6 steps"),
+            (&[LIBRARY_RUN, "1e300", "1e-300"][..], "1 to 1e6 steps"),
         ] {
             let e = library_run_from_args(&args(bad))
                 .expect("asked for")
