@@ -13,7 +13,9 @@ other jobs held the core. Before the timed run, an untimed one of WARM_UP_STEPS 
 same process instantiates and frees the FMU once; `accpot bench --library-run STOP STEP`
 (`accpot::bench::library_run`) does the same with the library in a process of its own, so that
 the two sides are timed alike. Prints one JSON object: seconds, cpu_seconds, steps, the final
-time and the final heave force.
+time and the final heave force, and the parts of the timed span: setup_seconds (fmi2Instantiate
+to the first fmi2GetReal after initialisation), step_seconds (in fmi2DoStep, fmpy's wrapper
+included) and outputs_seconds (in fmpy's getReal of every output).
 """
 
 import json
@@ -46,15 +48,22 @@ def run(md, unzipped, outputs, steps, step):
     fmu.enterInitializationMode()
     fmu.exitInitializationMode()
     values = fmu.getReal(outputs)
+    setup = time.perf_counter() - t0
+    in_do_step = in_get_real = 0.0
     for k in range(steps):
+        a = time.perf_counter()
         fmu.doStep(currentCommunicationPoint=k * step, communicationStepSize=step)
+        b = time.perf_counter()
         values = fmu.getReal(outputs)
+        in_do_step += b - a
+        in_get_real += time.perf_counter() - b
     seconds = time.perf_counter() - t0
     cpu_seconds = time.thread_time() - c0
     final_force = fmu.getReal([force])[0]
     fmu.terminate()
     fmu.freeInstance()
-    return seconds, cpu_seconds, final_force, len(values)
+    parts = {"setup_seconds": setup, "step_seconds": in_do_step, "outputs_seconds": in_get_real}
+    return seconds, cpu_seconds, final_force, len(values), parts
 
 
 def main():
@@ -69,7 +78,7 @@ def main():
     unzipped = extract(path)
     try:
         run(md, unzipped, outputs, min(WARM_UP_STEPS, steps), step)
-        seconds, cpu_seconds, final_force, n_outputs = run(md, unzipped, outputs, steps, step)
+        seconds, cpu_seconds, final_force, n_outputs, parts = run(md, unzipped, outputs, steps, step)
     finally:
         shutil.rmtree(unzipped, ignore_errors=True)
     print(json.dumps({
@@ -79,6 +88,7 @@ def main():
         "time": steps * step,
         "force_heave_total": final_force,
         "outputs": n_outputs,
+        **parts,
     }))
 
 

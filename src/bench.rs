@@ -451,12 +451,33 @@ pub struct FmuTiming {
     /// The same spans in CPU time of the thread that computes them (without the time other jobs
     /// held the core), the best of each, where the system reports it \[s].
     pub cpu_seconds: Option<[f64; 2]>,
+    /// The parts of the fastest FMU run and of the fastest library run, where reported: setup
+    /// (fmi2Instantiate to the first outputs after initialisation; `Simulation::new` and the
+    /// first outputs), the steps (in fmpy's `doStep`; in `step_to`) and the outputs (in fmpy's
+    /// `getReal` of every output; copying them) \[s].
+    pub parts: [Option<[f64; 3]>; 2],
     /// Communication step \[s].
     pub step: f64,
     /// Communication steps.
     pub steps: usize,
     /// The heave force at the end of the FMU run and of the library run \[N/m].
     pub final_force: [f64; 2],
+}
+
+impl FmuTiming {
+    /// The fastest run of a side (0 the FMU, 1 the library) in parts: setup \[ms], and per
+    /// communication step the step \[ms], the outputs \[us] and the rest of the loop \[us].
+    pub fn per_step(&self, side: usize) -> Option<[f64; 4]> {
+        let [setup, step, outputs] = self.parts[side]?;
+        let total = [self.fmu_seconds, self.library_seconds][side];
+        let n = self.steps as f64;
+        Some([
+            setup * 1e3,
+            step / n * 1e3,
+            outputs / n * 1e6,
+            (total - setup - step - outputs) / n * 1e6,
+        ])
+    }
 }
 
 /// Alternating runs of the FMU and the library; the fastest of each is reported.
@@ -527,7 +548,9 @@ pub fn library_run_from_args(args: &[String]) -> Option<Result<String>> {
 /// dropped), then the timed one, from `Simulation::new` to the last `step_to` at the
 /// communication points `k STEP + STEP` up to STOP, every output copied after each step. The
 /// JSON object the script prints: seconds, cpu_seconds (this thread's, where the system
-/// reports it), steps, time and the final heave force.
+/// reports it), steps, time, the final heave force, and the parts of the timed span:
+/// setup_seconds (`Simulation::new` and the first outputs), step_seconds (in `step_to`) and
+/// outputs_seconds (copying the outputs).
 pub fn library_run(stop: f64, step: f64) -> Result<String> {
     let ratio = (stop / step).round();
     if !(1.0..=1e6).contains(&ratio) {
@@ -537,41 +560,58 @@ pub fn library_run(stop: f64, step: f64) -> Result<String> {
         ));
     }
     let steps = ratio as usize;
-    let run = |steps: usize| -> Result<(f64, Option<f64>, f64)> {
+    let run = |steps: usize| -> Result<(f64, Option<f64>, f64, [f64; 3])> {
         let c0 = thread_cpu_time();
         let t0 = Instant::now();
         let mut sim = Simulation::new(Config::default())?;
         let mut outputs = sim.outputs().clone();
+        let setup = t0.elapsed().as_secs_f64();
+        let (mut in_step, mut in_outputs) = (0.0, 0.0);
         for k in 0..steps {
+            let a = Instant::now();
             // The FMU's arithmetic: currentCommunicationPoint + communicationStepSize.
             sim.step_to(k as f64 * step + step)?;
+            let b = Instant::now();
             outputs = sim.outputs().clone();
+            in_step += (b - a).as_secs_f64();
+            in_outputs += b.elapsed().as_secs_f64();
         }
         let seconds = t0.elapsed().as_secs_f64();
         let cpu = c0
             .zip(thread_cpu_time())
             .map(|(a, b)| (b - a).as_secs_f64());
         let force = std::hint::black_box(outputs).force_total[Dof::Heave.index()];
-        Ok((seconds, cpu, force))
+        Ok((seconds, cpu, force, [setup, in_step, in_outputs]))
     };
     run(WARM_UP_STEPS.min(steps))?;
-    let (seconds, cpu, force) = run(steps)?;
+    let (seconds, cpu, force, [setup, in_step, in_outputs]) = run(steps)?;
     Ok(format!(
-        "{{\"seconds\": {}, \"cpu_seconds\": {}, \"steps\": {steps}, \"time\": {}, \"force_heave_total\": {}}}\n",
+        "{{\"seconds\": {}, \"cpu_seconds\": {}, \"steps\": {steps}, \"time\": {}, \"force_heave_total\": {}, \"setup_seconds\": {}, \"step_seconds\": {}, \"outputs_seconds\": {}}}\n",
         json_number(seconds),
         cpu.map_or_else(|| "null".to_string(), json_number),
         json_number(steps as f64 * step),
         json_number(force),
+        json_number(setup),
+        json_number(in_step),
+        json_number(in_outputs),
     ))
 }
 
-/// One timed run of a side of [`fmu_over_library`]: the program and its arguments, and what it
-/// printed: (seconds, CPU seconds, final heave force).
+/// What one timed run of a side of [`fmu_over_library`] printed.
+struct TimedRun {
+    seconds: f64,
+    cpu_seconds: Option<f64>,
+    final_force: f64,
+    /// Setup, steps and outputs, where the run reports them \[s].
+    parts: Option<[f64; 3]>,
+}
+
+/// One timed run of a side of [`fmu_over_library`]: the program and its arguments.
 fn timed_run(
     program: &std::path::Path,
     args: &[String],
     steps: usize,
-) -> std::result::Result<(f64, Option<f64>, f64), String> {
+) -> std::result::Result<TimedRun, String> {
     let what = || format!("{} {}", program.display(), args.join(" "));
     let out = std::process::Command::new(program)
         .args(args)
@@ -592,11 +632,16 @@ fn timed_run(
     if got_steps != steps as f64 {
         return Err(format!("{} made {got_steps} steps, not {steps}", what()));
     }
-    Ok((
+    let part = |key: &str| json_field(&text, key);
+    Ok(TimedRun {
         seconds,
-        json_field(&text, "cpu_seconds"),
-        json_field(&text, "force_heave_total").unwrap_or(f64::NAN),
-    ))
+        cpu_seconds: part("cpu_seconds"),
+        final_force: part("force_heave_total").unwrap_or(f64::NAN),
+        parts: part("setup_seconds")
+            .zip(part("step_seconds"))
+            .zip(part("outputs_seconds"))
+            .map(|((a, b), c)| [a, b, c]),
+    })
 }
 
 /// The paper's forced heave at the defaults for [`FMU_PERIODS`] periods at a communication
@@ -641,6 +686,7 @@ pub fn fmu_over_library() -> std::result::Result<FmuTiming, String> {
         format!("{step}"),
     ];
     let mut best = [f64::INFINITY; 2];
+    let mut parts = [None; 2];
     let mut cpu_best = Some([f64::INFINITY; 2]);
     let mut final_force = [f64::NAN; 2];
     for _ in 0..FMU_REPEATS {
@@ -648,12 +694,15 @@ pub fn fmu_over_library() -> std::result::Result<FmuTiming, String> {
             timed_run(&python, &fmu_args, steps)?,
             timed_run(&this, &lib_args, steps)?,
         ];
-        for (i, (seconds, cpu, force)) in runs.iter().enumerate() {
-            best[i] = best[i].min(*seconds);
-            final_force[i] = *force;
-            cpu_best = match (cpu_best, cpu) {
+        for (i, r) in runs.iter().enumerate() {
+            if r.seconds < best[i] {
+                best[i] = r.seconds;
+                parts[i] = r.parts;
+            }
+            final_force[i] = r.final_force;
+            cpu_best = match (cpu_best, r.cpu_seconds) {
                 (Some(mut c), Some(s)) => {
-                    c[i] = c[i].min(*s);
+                    c[i] = c[i].min(s);
                     Some(c)
                 }
                 _ => None,
@@ -664,6 +713,7 @@ pub fn fmu_over_library() -> std::result::Result<FmuTiming, String> {
         fmu_seconds: best[0],
         library_seconds: best[1],
         cpu_seconds: cpu_best,
+        parts,
         step,
         steps,
         final_force,
@@ -835,6 +885,15 @@ pub fn run(json: bool, sweep: &[usize]) -> Result<String> {
                 opt(fmu_ok.map(|f| f.final_force[1])),
             ),
         ]);
+        for (side, name) in [(0, "fmu"), (1, "library")] {
+            let part = |k: usize| opt(fmu_ok.and_then(|f| f.per_step(side)).map(|p| p[k]));
+            fields.extend([
+                (format!("{name}_setup_ms"), part(0)),
+                (format!("{name}_step_ms"), part(1)),
+                (format!("{name}_outputs_us"), part(2)),
+                (format!("{name}_loop_rest_us"), part(3)),
+            ]);
+        }
         if !not_measured.is_empty() {
             fields.push((
                 "not_measured".into(),
@@ -981,7 +1040,13 @@ pub fn run(json: bool, sweep: &[usize]) -> Result<String> {
                         (f.final_force[0] / f.final_force[1] - 1.0).abs()
                     )
                 }
-            )
+            );
+            if let (Some(a), Some(b)) = (f.per_step(0), f.per_step(1)) {
+                s += &format!(
+                    "  the two fastest runs in parts: instantiation to initialised {:.1} ms (library: Simulation::new {:.1} ms); a communication step: fmpy's doStep {:.3} ms (library: step_to {:.3} ms), fmpy's getReal of every output {:.1} us (library: copying them {:.1} us), the rest of the loop {:.1} us ({:.1} us)\n",
+                    a[0], b[0], a[1], b[1], a[2], b[2], a[3], b[3]
+                );
+            }
         }
         Err(why) => s += &format!("\nFMU over library not measured: {why}\n"),
     }
@@ -1028,10 +1093,13 @@ mod tests {
         .expect("asked for")
         .expect("runs");
         assert_eq!(json_field(&text, "steps"), Some(3.0));
-        assert!(
-            json_field(&text, "seconds").is_some_and(|s| s > 0.0),
-            "{text}"
-        );
+        let seconds = json_field(&text, "seconds").expect("seconds");
+        let parts: Vec<f64> = ["setup_seconds", "step_seconds", "outputs_seconds"]
+            .iter()
+            .map(|k| json_field(&text, k).expect("a part"))
+            .collect();
+        assert!(parts.iter().all(|p| *p >= 0.0), "{text}");
+        assert!(parts.iter().sum::<f64>() <= seconds, "{text}");
         // The same three steps through the library: the same force, every digit.
         let mut sim = Simulation::new(Config::default()).unwrap();
         for k in 0..3 {
