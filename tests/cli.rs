@@ -473,3 +473,89 @@ fn the_demo_prints_the_comparison_and_writes_its_three_files() {
     assert_eq!((be(16), be(20)), (1400, 900));
     let _ = std::fs::remove_dir_all(&dir);
 }
+
+/// `simulate` writes each row as it is computed: a run of any length keeps no history, a reader
+/// that has read enough (`| head`) stops it, and a run that fails part way leaves the rows up
+/// to the failure, saying so.
+#[test]
+fn simulate_streams_its_rows_and_stops_with_its_reader() {
+    use std::io::{BufRead, BufReader};
+    use std::process::Stdio;
+    // A billion seconds: stopped by its reader after two rows.
+    let mut child = Command::new(env!("CARGO_BIN_EXE_accpot"))
+        .args(["simulate", "--duration", "1e9"])
+        .stdout(Stdio::piped())
+        .stderr(Stdio::piped())
+        .spawn()
+        .expect("run accpot");
+    // The first two lines, read by a thread that then closes the pipe; bounded waits, so that
+    // a run that prints nothing until its end, or does not stop, fails instead of hanging.
+    let stdout = child.stdout.take().expect("stdout");
+    let (send, receive) = std::sync::mpsc::channel();
+    std::thread::spawn(move || {
+        let lines: Vec<String> = BufReader::new(stdout)
+            .lines()
+            .take(2)
+            .map_while(std::result::Result::ok)
+            .collect();
+        let _ = send.send(lines);
+    });
+    let Ok(lines) = receive.recv_timeout(std::time::Duration::from_secs(120)) else {
+        let _ = child.kill();
+        panic!("simulate printed no row in two minutes");
+    };
+    assert_eq!(lines.len(), 2, "{lines:?}");
+    assert!(
+        lines[0].starts_with("time,body.sway.position,"),
+        "{lines:?}"
+    );
+    assert!(lines[1].starts_with("0e0,"), "{lines:?}");
+    // Bounded wait, so that a run that does not stop fails instead of hanging the tests.
+    let mut status = None;
+    for _ in 0..1200 {
+        status = child.try_wait().expect("wait for accpot");
+        if status.is_some() {
+            break;
+        }
+        std::thread::sleep(std::time::Duration::from_millis(100));
+    }
+    let Some(status) = status else {
+        let _ = child.kill();
+        panic!("simulate went on after its reader stopped");
+    };
+    let mut err = String::new();
+    std::io::Read::read_to_string(&mut child.stderr.take().expect("stderr"), &mut err).unwrap();
+    assert_eq!(status.code(), Some(0), "{err}");
+    assert!(err.is_empty(), "{err}");
+
+    // Heave beyond the radius stops part way: the file holds the rows up to the fault.
+    let file = std::env::temp_dir().join(format!("accpot-cli-partial-{}.csv", std::process::id()));
+    let (code, out, err) = accpot(&[
+        "simulate",
+        "--section",
+        "circle",
+        "--radius",
+        "10",
+        "--dof",
+        "heave",
+        "--amplitude",
+        "12",
+        "--sigma",
+        "0.7",
+        "--output",
+        file.to_str().expect("utf-8 path"),
+    ]);
+    assert_eq!(code, 2, "{out}");
+    let text = std::fs::read_to_string(&file).expect("the partial file");
+    let c = columns(&text);
+    let last = c["time"][c["time"].len() - 1];
+    assert!(c["time"].len() > 2, "{text}");
+    assert!(
+        err.contains(&format!(
+            "({} holds the rows up to t = {last} s)",
+            file.display()
+        )),
+        "{err}"
+    );
+    let _ = std::fs::remove_file(&file);
+}

@@ -4,7 +4,7 @@
 use accpot::analysis::{Coefficients, forced_coefficients};
 use accpot::config::{Config, Dof, Formulation, MotionMode, SectionShape, Waterline};
 use accpot::record::MotionRecord;
-use accpot::report::{csv, json_array, json_number, json_string};
+use accpot::report::{csv_columns, csv_values, json_array, json_number, json_string};
 use accpot::{Error, ErrorKind, Result, Simulation};
 use std::io::Write;
 use std::path::PathBuf;
@@ -22,7 +22,8 @@ USAGE:
       Added mass and damping of the forced column from a forced-motion run.
   accpot simulate SECTION MOTION [MESH] [BODY] [--duration S] [--step DT] [--output FILE.csv]
       Time series (motions, every force part, M*, wave probes) as CSV (stdout by default);
-      columns named like the FMU's outputs (time, body.heave.position, force.heave.total, ...).
+      columns named like the FMU's outputs (time, body.heave.position, force.heave.total, ...),
+      each row written as it is computed (a run that fails part way leaves the rows before it).
       --motion-file FILE drives the degrees of freedom it names with a recorded motion
       (columns time, then sway, heave and/or roll positions; docs/motion-files.md) for its
       whole length or --duration.
@@ -337,7 +338,70 @@ fn coefficients(o: &Options) -> Result<String> {
     Ok(s)
 }
 
-fn simulate(o: &Options) -> Result<String> {
+/// Where `simulate` writes its rows, and what it has written.
+struct Rows<'a> {
+    out: &'a mut dyn Write,
+    /// `--output`'s file, for the messages; `None` for stdout.
+    file: Option<&'a std::path::Path>,
+    /// The time of the last row written.
+    last: Option<f64>,
+}
+
+impl Rows<'_> {
+    /// The outcome of a write: `Ok(false)` when the reader has gone (a closed pipe on stdout):
+    /// the run stops.
+    fn check(&self, r: std::io::Result<()>) -> Result<bool> {
+        match r {
+            Ok(()) => Ok(true),
+            Err(e) if e.kind() == std::io::ErrorKind::BrokenPipe && self.file.is_none() => {
+                Ok(false)
+            }
+            Err(e) => Err(Error::new(
+                ErrorKind::InvalidInput,
+                match self.file {
+                    Some(p) => format!("cannot write {}: {e}", p.display()),
+                    None => format!("cannot write the output: {e}"),
+                },
+            )),
+        }
+    }
+
+    fn line(&mut self, text: &str) -> Result<bool> {
+        let r = self.out.write_all(text.as_bytes());
+        self.check(r)
+    }
+
+    fn flush(&mut self) -> Result<()> {
+        let r = self.out.flush();
+        self.check(r).map(|_| ())
+    }
+
+    fn row(&mut self, o: &accpot::sim::Outputs, t0: f64) -> Result<bool> {
+        let mut o = o.clone();
+        o.time += t0;
+        let vals: Vec<String> = csv_values(&o).iter().map(|v| format!("{v:e}")).collect();
+        let go_on = self.line(&(vals.join(",") + "\n"))?;
+        self.last = Some(o.time);
+        Ok(go_on)
+    }
+
+    /// An error of the run, with what the output holds.
+    fn failed(&mut self, e: Error) -> Error {
+        let _ = self.out.flush();
+        match (self.file, self.last) {
+            (Some(p), Some(t)) => Error::new(
+                e.kind(),
+                format!("{e} ({} holds the rows up to t = {t} s)", p.display()),
+            ),
+            _ => e,
+        }
+    }
+}
+
+/// Run `simulate`, writing the CSV header and then each row as it is computed, so that a run
+/// of any length keeps no history in memory; a reader that stops early (a closed pipe) stops
+/// the run.
+fn simulate(o: &Options, rows: &mut Rows) -> Result<()> {
     // The configuration as given first, so that an invalid frequency is named, not the step
     // derived from it.
     o.config.validate()?;
@@ -418,18 +482,25 @@ fn simulate(o: &Options) -> Result<String> {
         sim.set_inputs(inputs_at(&sim, t0))?;
     }
     let n = (duration / dt).round().max(1.0) as usize;
-    let mut series = vec![sim.outputs().clone()];
+    if !(rows.line(&(csv_columns().join(",") + "\n"))? && rows.row(sim.outputs(), t0)?) {
+        return Ok(());
+    }
     for k in 1..=n {
-        sim.step_to(duration * k as f64 / n as f64)?;
-        if record.is_some() {
-            sim.set_inputs(inputs_at(&sim, t0 + sim.time()))?;
+        let step = |sim: &mut Simulation| -> Result<()> {
+            sim.step_to(duration * k as f64 / n as f64)?;
+            if record.is_some() {
+                sim.set_inputs(inputs_at(sim, t0 + sim.time()))?;
+            }
+            Ok(())
+        };
+        if let Err(e) = step(&mut sim) {
+            return Err(rows.failed(e));
         }
-        series.push(sim.outputs().clone());
+        if !rows.row(sim.outputs(), t0)? {
+            return Ok(());
+        }
     }
-    for o in &mut series {
-        o.time += t0;
-    }
-    Ok(csv(&series))
+    rows.flush()
 }
 
 fn demo(o: &Options) -> Result<String> {
@@ -463,20 +534,38 @@ fn run(args: &[String]) -> Result<String> {
             match cmd {
                 "coefficients" => coefficients(&o),
                 "demo" => demo(&o),
-                _ => {
-                    let text = simulate(&o)?;
-                    if let Some(p) = &o.output {
-                        std::fs::write(p, &text).map_err(|e| {
+                _ => match &o.output {
+                    Some(p) => {
+                        let file = std::fs::File::create(p).map_err(|e| {
                             Error::new(
                                 ErrorKind::InvalidInput,
                                 format!("cannot write {}: {e}", p.display()),
                             )
                         })?;
+                        let mut out = std::io::BufWriter::new(file);
+                        simulate(
+                            &o,
+                            &mut Rows {
+                                out: &mut out,
+                                file: Some(p),
+                                last: None,
+                            },
+                        )?;
                         Ok(format!("wrote {}\n", p.display()))
-                    } else {
-                        Ok(text)
                     }
-                }
+                    None => {
+                        let mut out = std::io::BufWriter::new(std::io::stdout().lock());
+                        simulate(
+                            &o,
+                            &mut Rows {
+                                out: &mut out,
+                                file: None,
+                                last: None,
+                            },
+                        )?;
+                        Ok(String::new())
+                    }
+                },
             }
         }
         other => Err(bad(format!("unknown command `{other}`; try `accpot help`"))),
