@@ -557,5 +557,17 @@ fn simulate_streams_its_rows_and_stops_with_its_reader() {
         )),
         "{err}"
     );
+    // A run refused before it starts leaves an existing file as it was.
+    std::fs::write(&file, "earlier results\n").unwrap();
+    let (code, _, err) = accpot(&[
+        "simulate",
+        "--radius",
+        "-1",
+        "--output",
+        file.to_str().expect("utf-8 path"),
+    ]);
+    assert_eq!(code, 2, "{err}");
+    assert!(err.contains("section.radius"), "{err}");
+    assert_eq!(std::fs::read_to_string(&file).unwrap(), "earlier results\n");
     let _ = std::fs::remove_file(&file);
 }

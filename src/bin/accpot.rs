@@ -340,14 +340,32 @@ fn coefficients(o: &Options) -> Result<String> {
 
 /// Where `simulate` writes its rows, and what it has written.
 struct Rows<'a> {
-    out: &'a mut dyn Write,
-    /// `--output`'s file, for the messages; `None` for stdout.
+    /// stdout, or `--output`'s file once the first line is written (so that a run refused
+    /// before it starts leaves an existing file as it was).
+    out: Option<Box<dyn Write + 'a>>,
+    /// `--output`'s file; `None` for stdout.
     file: Option<&'a std::path::Path>,
     /// The time of the last row written.
     last: Option<f64>,
 }
 
-impl Rows<'_> {
+impl<'a> Rows<'a> {
+    fn stdout() -> Self {
+        Rows {
+            out: Some(Box::new(std::io::BufWriter::new(std::io::stdout().lock()))),
+            file: None,
+            last: None,
+        }
+    }
+
+    fn file(path: &'a std::path::Path) -> Self {
+        Rows {
+            out: None,
+            file: Some(path),
+            last: None,
+        }
+    }
+
     /// The outcome of a write: `Ok(false)` when the reader has gone (a closed pipe on stdout):
     /// the run stops.
     fn check(&self, r: std::io::Result<()>) -> Result<bool> {
@@ -367,12 +385,21 @@ impl Rows<'_> {
     }
 
     fn line(&mut self, text: &str) -> Result<bool> {
-        let r = self.out.write_all(text.as_bytes());
+        let r = match (&mut self.out, self.file) {
+            (Some(out), _) => out.write_all(text.as_bytes()),
+            (None, Some(p)) => std::fs::File::create(p).and_then(|f| {
+                let mut w = std::io::BufWriter::new(f);
+                let r = w.write_all(text.as_bytes());
+                self.out = Some(Box::new(w));
+                r
+            }),
+            (None, None) => Ok(()),
+        };
         self.check(r)
     }
 
     fn flush(&mut self) -> Result<()> {
-        let r = self.out.flush();
+        let r = self.out.as_mut().map_or(Ok(()), |o| o.flush());
         self.check(r).map(|_| ())
     }
 
@@ -387,7 +414,7 @@ impl Rows<'_> {
 
     /// An error of the run, with what the output holds.
     fn failed(&mut self, e: Error) -> Error {
-        let _ = self.out.flush();
+        let _ = self.flush();
         match (self.file, self.last) {
             (Some(p), Some(t)) => Error::new(
                 e.kind(),
@@ -536,33 +563,11 @@ fn run(args: &[String]) -> Result<String> {
                 "demo" => demo(&o),
                 _ => match &o.output {
                     Some(p) => {
-                        let file = std::fs::File::create(p).map_err(|e| {
-                            Error::new(
-                                ErrorKind::InvalidInput,
-                                format!("cannot write {}: {e}", p.display()),
-                            )
-                        })?;
-                        let mut out = std::io::BufWriter::new(file);
-                        simulate(
-                            &o,
-                            &mut Rows {
-                                out: &mut out,
-                                file: Some(p),
-                                last: None,
-                            },
-                        )?;
+                        simulate(&o, &mut Rows::file(p))?;
                         Ok(format!("wrote {}\n", p.display()))
                     }
                     None => {
-                        let mut out = std::io::BufWriter::new(std::io::stdout().lock());
-                        simulate(
-                            &o,
-                            &mut Rows {
-                                out: &mut out,
-                                file: None,
-                                last: None,
-                            },
-                        )?;
+                        simulate(&o, &mut Rows::stdout())?;
                         Ok(String::new())
                     }
                 },
