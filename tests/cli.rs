@@ -530,21 +530,10 @@ fn simulate_streams_its_rows_and_stops_with_its_reader() {
 
     // Heave beyond the radius stops part way: the file holds the rows up to the fault.
     let file = std::env::temp_dir().join(format!("accpot-cli-partial-{}.csv", std::process::id()));
-    let (code, out, err) = accpot(&[
-        "simulate",
-        "--section",
-        "circle",
-        "--radius",
-        "10",
-        "--dof",
-        "heave",
-        "--amplitude",
-        "12",
-        "--sigma",
-        "0.7",
-        "--output",
-        file.to_str().expect("utf-8 path"),
-    ]);
+    let path = file.to_str().expect("utf-8 path");
+    let beyond = "simulate --section circle --radius 10 --dof heave --amplitude 12 --sigma 0.7";
+    let args: Vec<&str> = beyond.split(' ').chain(["--output", path]).collect();
+    let (code, out, err) = accpot(&args);
     assert_eq!(code, 2, "{out}");
     let text = std::fs::read_to_string(&file).expect("the partial file");
     let c = columns(&text);
@@ -559,13 +548,7 @@ fn simulate_streams_its_rows_and_stops_with_its_reader() {
     );
     // A run refused before it starts leaves an existing file as it was.
     std::fs::write(&file, "earlier results\n").unwrap();
-    let (code, _, err) = accpot(&[
-        "simulate",
-        "--radius",
-        "-1",
-        "--output",
-        file.to_str().expect("utf-8 path"),
-    ]);
+    let (code, _, err) = accpot(&["simulate", "--radius", "-1", "--output", path]);
     assert_eq!(code, 2, "{err}");
     assert!(err.contains("section.radius"), "{err}");
     assert_eq!(std::fs::read_to_string(&file).unwrap(), "earlier results\n");
