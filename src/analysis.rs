@@ -132,6 +132,10 @@ pub struct Coefficients {
 /// The number of periods at the end of a run that the Fourier analysis uses.
 pub const ANALYSIS_PERIODS: usize = 3;
 
+/// The most time steps (periods times steps per period) of one forced run: the whole series is
+/// kept (about 0.6 GB at this many) and a run this long takes hours.
+pub const MAX_FORCED_STEPS: usize = 2_000_000;
+
 /// Run `config` (whose `forced` degree of freedom must be harmonic) for `periods` periods at
 /// `steps_per_period` steps and analyse the last [`ANALYSIS_PERIODS`] periods.
 pub fn forced_coefficients(
@@ -166,6 +170,16 @@ pub fn forced_coefficients(
             "steps_per_period",
             steps_per_period,
             "must be at least 4",
+        ));
+    }
+    if periods.saturating_mul(steps_per_period) > MAX_FORCED_STEPS {
+        return Err(Error::parameter(
+            "steps_per_period",
+            steps_per_period,
+            &format!(
+                "with {periods} periods that is {} time steps; at most {MAX_FORCED_STEPS} (the whole series is kept for the analysis)",
+                periods as u128 * steps_per_period as u128
+            ),
         ));
     }
     let sigma = m.frequency;

@@ -120,8 +120,17 @@ fn the_waterline_treatment_is_an_option() {
 
 #[test]
 fn bad_options_fail_with_a_message() {
+    let long = "coefficients --dof heave --amplitude 0.1 --sigma 1.6 --steps-per-period";
     for (args, needle) in [
         (vec!["coefficients", "--dof", "pitch"], "pitch"),
+        (
+            long.split(' ').chain(["100000000"]).collect(),
+            "with 7 periods that is 700000000 time steps; at most 2000000",
+        ),
+        (
+            vec!["coefficients", "--periods", "2e9"],
+            "`2000000000` is not a whole number from 0 to 1e9",
+        ),
         (
             vec![
                 "coefficients",

@@ -82,7 +82,9 @@ fn number(flag: &str, v: Option<&String>) -> Result<f64> {
 fn count(flag: &str, v: Option<&String>) -> Result<usize> {
     let x = number(flag, v)?;
     if x < 0.0 || x.fract() != 0.0 || x > 1e9 {
-        return Err(bad(format!("option {flag}: `{x}` is not a whole number")));
+        return Err(bad(format!(
+            "option {flag}: `{x}` is not a whole number from 0 to 1e9"
+        )));
     }
     Ok(x as usize)
 }
