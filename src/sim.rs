@@ -34,7 +34,7 @@ use crate::formulations;
 use crate::geometry::freesurface::{GridSpec, MIN_CLEARANCE};
 use crate::geometry::panels::PanelPlan;
 use crate::geometry::{FreeSurfaceGrid, Pose, Section, WettedSurface};
-use crate::implicit::{FrozenOperator, Newton};
+use crate::implicit::{FrozenOperator, Newton, SETTLED_STEPS};
 use crate::math::{Real, Vec2};
 use crate::motion::{DofState, extrapolate, prescribed};
 use faer::Mat;
@@ -1907,8 +1907,9 @@ impl Simulation {
             return Err(bad("its free-surface nodes are not in order".into()));
         }
         let (previous_step, run) = (vals[vals.len() - 2], vals[vals.len() - 1]);
+        // A run keeps at most SETTLED_STEPS steps in a row (Newton::jacobian).
         if previous_step < 0.0
-            || run < 0.0
+            || !(0.0..=SETTLED_STEPS as f64).contains(&run)
             || run.fract() != 0.0
             || (previous_step > 0.0) != (run > 0.0)
         {
@@ -1972,6 +1973,39 @@ fn fnv(bytes: &[u8]) -> u64 {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// A state whose last step is not one a run takes (a count of steps in a row beyond
+    /// SETTLED_STEPS) is refused even with a valid checksum.
+    #[test]
+    fn a_restored_last_step_must_be_one_a_run_takes() {
+        let mut c = Config::default();
+        c.mesh.body_panels = 40;
+        c.mesh.fs_nodes_per_wavelength = 10.0;
+        let mut s = Simulation::new(c).unwrap();
+        let h = s.step();
+        s.step_to(h).unwrap();
+        let blob = s.save_state();
+        let with = |length: f64, run: f64| {
+            let mut b = blob.clone();
+            let end = b.len() - 8;
+            b[end - 16..end - 8].copy_from_slice(&length.to_le_bytes());
+            b[end - 8..end].copy_from_slice(&run.to_le_bytes());
+            let sum = fnv(&b[..end]);
+            b[end..].copy_from_slice(&sum.to_le_bytes());
+            b
+        };
+        s.restore_state(&with(h, 1.0)).unwrap();
+        s.restore_state(&with(h, SETTLED_STEPS as f64)).unwrap();
+        for (length, run) in [
+            (h, SETTLED_STEPS as f64 + 1.0),
+            (h, 1e300),
+            (h, 0.5),
+            (0.0, 1.0),
+        ] {
+            let e = s.restore_state(&with(length, run)).unwrap_err();
+            assert!(e.to_string().contains("is not one a run takes"), "{e}");
+        }
+    }
 
     /// Steps whose length changes every step (an adaptive master) iterate with the ladder's
     /// Jacobians: a handful built instead of one a step, and the same forces as with a Jacobian
