@@ -57,14 +57,18 @@ pub fn csv_values(o: &Outputs) -> Vec<f64> {
     v
 }
 
+/// One CSV line of values, printed with full round-trip precision.
+pub fn csv_line(values: &[f64]) -> String {
+    let vals: Vec<String> = values.iter().map(|v| format!("{v:e}")).collect();
+    vals.join(",") + "\n"
+}
+
 /// A whole time series as CSV text (values printed with full round-trip precision).
 pub fn csv(series: &[Outputs]) -> String {
     let mut s = csv_columns().join(",");
     s.push('\n');
     for o in series {
-        let vals: Vec<String> = csv_values(o).iter().map(|v| format!("{v:e}")).collect();
-        s.push_str(&vals.join(","));
-        s.push('\n');
+        s.push_str(&csv_line(&csv_values(o)));
     }
     s
 }

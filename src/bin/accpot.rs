@@ -4,7 +4,7 @@
 use accpot::analysis::{Coefficients, forced_coefficients};
 use accpot::config::{Config, Dof, Formulation, MotionMode, SectionShape, Waterline};
 use accpot::record::MotionRecord;
-use accpot::report::{csv_columns, csv_values, json_array, json_number, json_string};
+use accpot::report::{csv_columns, csv_line, csv_values, json_array, json_number, json_string};
 use accpot::{Error, ErrorKind, Result, Simulation};
 use std::io::Write;
 use std::path::PathBuf;
@@ -405,12 +405,12 @@ impl<'a> Rows<'a> {
         self.check(r).map(|_| ())
     }
 
+    /// The row of `o`, its time shifted by `t0`.
     fn row(&mut self, o: &accpot::sim::Outputs, t0: f64) -> Result<bool> {
-        let mut o = o.clone();
-        o.time += t0;
-        let vals: Vec<String> = csv_values(&o).iter().map(|v| format!("{v:e}")).collect();
-        let go_on = self.line(&(vals.join(",") + "\n"))?;
-        self.last = Some(o.time);
+        let mut v = csv_values(o);
+        v[0] += t0;
+        let go_on = self.line(&csv_line(&v))?;
+        self.last = Some(v[0]);
         Ok(go_on)
     }
 
