@@ -38,7 +38,7 @@
 use crate::analysis::forced_coefficients;
 use crate::bvp::Bvp;
 use crate::config::{Config, Dof, Formulation, MotionMode};
-use crate::error::Result;
+use crate::error::{Error, ErrorKind, Result};
 use crate::report::json_number;
 use crate::sim::Simulation;
 use faer::dyn_stack::{MemBuffer, MemStack};
@@ -519,25 +519,28 @@ pub const LIBRARY_RUN: &str = "--library-run";
 /// the timed one (as `examples/fmpy_timing.py`).
 pub const WARM_UP_STEPS: usize = 20;
 
+/// An error of the arguments of [`library_run`].
+fn invalid_input(message: String) -> Error {
+    Error::new(ErrorKind::InvalidInput, message)
+}
+
 /// `Some` when `args` (a program's arguments) ask for [`library_run`]: [`LIBRARY_RUN`] followed
 /// by STOP and STEP, anywhere among them.
 pub fn library_run_from_args(args: &[String]) -> Option<Result<String>> {
     let k = args.iter().position(|a| a == LIBRARY_RUN)?;
     let number = |i: usize, name: &str| -> Result<f64> {
         let text = args.get(i).ok_or_else(|| {
-            crate::error::Error::new(
-                crate::error::ErrorKind::InvalidInput,
-                format!("{LIBRARY_RUN} needs STOP and STEP (missing {name})"),
-            )
+            invalid_input(format!(
+                "{LIBRARY_RUN} needs STOP and STEP (missing {name})"
+            ))
         })?;
         text.parse::<f64>()
             .ok()
             .filter(|v| v.is_finite() && *v > 0.0)
             .ok_or_else(|| {
-                crate::error::Error::new(
-                    crate::error::ErrorKind::InvalidInput,
-                    format!("{LIBRARY_RUN}: {name} `{text}` is not a positive number"),
-                )
+                invalid_input(format!(
+                    "{LIBRARY_RUN}: {name} `{text}` is not a positive number"
+                ))
             })
     };
     Some(number(k + 1, "STOP").and_then(|stop| library_run(stop, number(k + 2, "STEP")?)))
@@ -554,10 +557,9 @@ pub fn library_run_from_args(args: &[String]) -> Option<Result<String>> {
 pub fn library_run(stop: f64, step: f64) -> Result<String> {
     let ratio = (stop / step).round();
     if !(1.0..=1e6).contains(&ratio) {
-        return Err(crate::error::Error::new(
-            crate::error::ErrorKind::InvalidInput,
-            format!("{LIBRARY_RUN}: STOP / STEP = {stop} / {step} must be 1 to 1e6 steps"),
-        ));
+        return Err(invalid_input(format!(
+            "{LIBRARY_RUN}: STOP / STEP = {stop} / {step} must be 1 to 1e6 steps"
+        )));
     }
     let steps = ratio as usize;
     let run = |steps: usize| -> Result<(f64, Option<f64>, f64, [f64; 3])> {
