@@ -14,6 +14,10 @@
 //! Options after the period count: `--beach-wavelengths L`, `--beach-growth G`,
 //! `--beach-strength S`, `--phase P` (rad, of the heave motion).
 
+#[macro_use]
+#[path = "support/out.rs"]
+mod out;
+
 #[path = "support/harmonic.rs"]
 mod harmonic;
 
@@ -74,17 +78,17 @@ fn main() {
     let last = |v: &[f64]| *v.last().expect("one period");
     let s = 0.5 * (last(&a) + last(&b));
     let r = (0.5 * (last(&a) - last(&b))).hypot(s - last(&c)) / s;
-    println!(
+    outln!(
         "beach {} wavelengths, growth {}, strength {}; {periods} periods, {:.0} s",
         base.mesh.beach_wavelengths,
         base.mesh.beach_growth,
         base.mesh.beach_strength,
         t0.elapsed().as_secs_f64()
     );
-    println!("  steady heave force amplitude without the reflection S = {s:.9e} N/m");
-    println!("  the beach's reflection in it: {r:.2e} of S");
+    outln!("  steady heave force amplitude without the reflection S = {s:.9e} N/m");
+    outln!("  the beach's reflection in it: {r:.2e} of S");
     for (name, v) in [("8", &a), ("8.125", &c), ("8.25", &b)] {
-        println!(
+        outln!(
             "  fs_wavelengths {name:>5}: last period {:+.2e} of S; period 5 {:+.2e} of S, {:+.2e} of the last",
             last(v) / s - 1.0,
             v[4] / s - 1.0,

@@ -14,6 +14,10 @@
 //! The free surface has no refinement next to the body (`mesh.fs_refinement = 1`); the sweep
 //! takes the NTs the solver accepts (at least 5 steps per period).
 
+#[macro_use]
+#[path = "support/out.rs"]
+mod out;
+
 #[path = "../tests/support/cases.rs"]
 mod cases;
 
@@ -91,9 +95,10 @@ fn main() {
         }
     }
     std::fs::create_dir_all(&out).expect("output directory");
-    println!(
+    outln!(
         "mesh: {} body panels, {} free-surface nodes per wavelength, mesh.fs_refinement = 1",
-        mesh.body_panels, mesh.fs_nodes_per_wavelength
+        mesh.body_panels,
+        mesh.fs_nodes_per_wavelength
     );
     // The deeply submerged circle has no free-surface stepping; its closed contour of arcs is the
     // costly part of the assembly, so it is run with 80 panels.
@@ -125,9 +130,11 @@ fn main() {
                 accpot::Simulation::new(cfg).is_ok()
             })
             .collect();
-        println!(
+        outln!(
             "\nFig. {} {}: {} body panels, NT = {list:?}",
-            case.figure, case.title, mesh.body_panels
+            case.figure,
+            case.title,
+            mesh.body_panels
         );
         let csv_path = out.join(format!("{}.csv", case.name));
         if from_csv {
@@ -150,7 +157,7 @@ fn main() {
                 pts.extend(r);
             }
             for p in &pts {
-                println!(
+                outln!(
                     "  {:>19} NT {:>3}: a' = [{:>9.5}, {:>9.5}, {:>9.5}]  b' = [{:>9.5}, {:>9.5}, {:>9.5}]  {:6.1} s  {}",
                     f.name(),
                     p.nt,
@@ -304,20 +311,21 @@ fn equal_accuracy_cost(mesh: Mesh) {
     };
     let b20 = run_point(case, Formulation::Bandyk, mesh, 20);
     let target = err(&b20);
-    println!(
+    outln!(
         "\nEqual-accuracy cost, semicircle heave: bandyk NT = 20 has error {:.3e} (the larger of a'33, b'33 against bandyk NT = 300) in {:.2} s",
-        target, b20.seconds
+        target,
+        b20.seconds
     );
     let mut last: Option<(usize, f64)> = None;
     for nt in [20, 300, 600, 1200] {
         let p = run_point(case, Formulation::BackwardDifference, mesh, nt);
         let e = err(&p);
-        println!(
+        outln!(
             "  backward_difference NT = {nt}: error {e:.3e} in {:.2} s",
             p.seconds
         );
         if e <= target {
-            println!(
+            outln!(
                 "  backward differencing reaches it at NT = {nt} in {:.2} s: {:.1} times the wall time of bandyk at NT = 20",
                 p.seconds,
                 p.seconds / b20.seconds
@@ -325,7 +333,7 @@ fn equal_accuracy_cost(mesh: Mesh) {
             return;
         }
         if let Some((n0, e0)) = last {
-            println!(
+            outln!(
                 "    observed order between NT = {n0} and {nt}: {:.2}",
                 (e0 / e).ln() / (nt as f64 / n0 as f64).ln()
             );
@@ -334,7 +342,7 @@ fn equal_accuracy_cost(mesh: Mesh) {
         if nt == 1200 {
             let needed = nt as f64 * e / target;
             let seconds = p.seconds * needed / nt as f64;
-            println!(
+            outln!(
                 "  backward differencing would need NT = {needed:.0} (first order from NT = 1200) and about {seconds:.0} s: {:.0} times the wall time of bandyk at NT = 20 (extrapolated)",
                 seconds / b20.seconds
             );

@@ -7,6 +7,11 @@
 //!
 //!     cargo run --release --example kirchhoff [-- V_SWAY V_HEAVE OMEGA STEPS]
 #![allow(clippy::needless_range_loop)]
+
+#[macro_use]
+#[path = "support/out.rs"]
+mod out;
+
 use accpot::forces::impulse_memory_force;
 use accpot::{Config, MotionMode, SectionShape, Simulation};
 fn main() {
@@ -54,7 +59,7 @@ fn main() {
                     kf[i] -= o.impulsive_added_mass[i][j] * o.acceleration[j];
                 }
             }
-            println!(
+            outln!(
                 "t {:6.2} pos [{:8.4} {:8.4} {:7.4}] vel [{:8.5} {:8.5} {:8.5}] force: pressure [{:10.3e} {:10.3e} {:10.3e}] impulse [{:10.3e} {:10.3e} {:10.3e}] energy drift {:.3e}",
                 o.time,
                 o.position[0],

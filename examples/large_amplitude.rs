@@ -15,6 +15,10 @@
 //!
 //! OUT_DIR defaults to `out/large-amplitude`; AMPLITUDES_OVER_R is a comma-separated list
 //! (default `0.2,0.4,0.6`).
+#[macro_use]
+#[path = "support/out.rs"]
+mod out;
+
 use accpot::analysis::harmonics;
 use accpot::config::Waterline;
 use accpot::plot::{Panel, Series, draw};
@@ -236,7 +240,7 @@ fn main() {
             }
             keep.push((k, w0, w1, runs));
         }
-        print!("{report}");
+        out!("{report}");
         report.clear();
         // Series in kN/m over the paper's window.
         let mut data: Vec<Vec<Curve>> = Vec::new();
@@ -305,6 +309,6 @@ fn main() {
             11 + (a_over_r / 0.2).round() as usize
         ));
         draw(&png, 1000, 640, 2, &all).expect("draw the figure");
-        println!("wrote {}", png.display());
+        outln!("wrote {}", png.display());
     }
 }

@@ -7,6 +7,10 @@
 //! `--input FILE` (CSV: `time,<input names...>`), before the step from t_{k-1} to t_k the inputs
 //! of the latest row not after t_{k-1} are set (and at t = 0 before the first output row).
 
+#[macro_use]
+#[path = "support/out.rs"]
+mod out;
+
 use accpot::fmi::variables::{Binding, Kind, Table, Value};
 use accpot::{Config, Inputs, Simulation};
 
@@ -89,7 +93,7 @@ fn main() {
         .filter(|v| matches!(v.binding, Binding::Output(_)))
         .collect();
     let names: Vec<&str> = outputs.iter().map(|v| v.name.as_str()).collect();
-    println!("time,{}", names.join(","));
+    outln!("time,{}", names.join(","));
     let n = (stop / step).round() as usize;
     let mut inputs = Inputs::default();
     let apply = |t: f64, inputs: &mut Inputs, sim: &mut Simulation| {
@@ -121,6 +125,6 @@ fn main() {
                 _ => unreachable!(),
             })
             .collect();
-        println!("{:?},{}", t, row.join(","));
+        outln!("{:?},{}", t, row.join(","));
     }
 }

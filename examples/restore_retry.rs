@@ -11,6 +11,10 @@
 //!
 //!     cargo run --release --example restore_retry
 
+#[macro_use]
+#[path = "support/out.rs"]
+mod out;
+
 use accpot::fmi::fmi2::*;
 use accpot::fmi::fmi3 as f3;
 use accpot::fmi::variables::Table;
@@ -300,18 +304,19 @@ pub fn run_fmi3(retry: Retry) -> Report {
 fn main() {
     let t0 = std::time::Instant::now();
     let plain = run_fmi2(Retry::No);
-    println!(
+    outln!(
         "FMI 2.0, no retry: stopped at t = {:.4} s after {} steps of T/20",
-        plain.end, plain.steps
+        plain.end,
+        plain.steps
     );
     for (t, m) in &plain.failures {
-        println!("  DoStep from t = {t:.4} s returned fmi2Error: {m}");
+        outln!("  DoStep from t = {t:.4} s returned fmi2Error: {m}");
     }
     let tail: Vec<String> = plain.history[plain.history.len().saturating_sub(6)..]
         .iter()
         .map(|(t, f)| format!("{t:.3} s: {f:.0}"))
         .collect();
-    println!(
+    outln!(
         "  force.heave.total over the last good steps (N/m): {}",
         tail.join(", ")
     );
@@ -320,15 +325,16 @@ fn main() {
         ("FMI 3.0", run_fmi3(Retry::Halve)),
     ] {
         for (t, _) in &r.failures {
-            println!(
+            outln!(
                 "{label}: DoStep from t = {t:.4} s failed; restored the state of the last period start and halved the step"
             );
         }
         let (t, f) = r.history.last().copied().unwrap_or_default();
-        println!(
+        outln!(
             "{label} with restore and retry: reached t = {:.4} s in {} steps, force.heave.total = {f:.3} N/m at t = {t:.4} s",
-            r.end, r.steps
+            r.end,
+            r.steps
         );
     }
-    println!("wall time {:.2} s", t0.elapsed().as_secs_f64());
+    outln!("wall time {:.2} s", t0.elapsed().as_secs_f64());
 }

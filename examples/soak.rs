@@ -6,6 +6,10 @@
 //!
 //!     cargo run --release --example soak [-- STEPS]     (default 100000, about 10 minutes)
 
+#[macro_use]
+#[path = "support/out.rs"]
+mod out;
+
 #[path = "support/harmonic.rs"]
 mod harmonic;
 
@@ -95,14 +99,14 @@ fn main() {
     let t_last = t_block.elapsed().as_secs_f64() / 1000.0;
     let last = *amps.last().expect("at least one period");
     let n = amps.len();
-    println!(
+    outln!(
         "{steps} steps of T/{per_period} ({n} periods): heave force amplitude period 5 {:.9e}, last period {last:.9e}, relative change {:+.2e}",
         amps[4],
         amps[4] / last - 1.0
     );
     for p in [5, 10, 20, 30, 50, 100, 200, 500, 1000, 2000, 5000] {
         if p <= n {
-            println!(
+            outln!(
                 "  period {p:5}: amplitude {:.9e}, relative to the last period {:+.2e}",
                 amps[p - 1],
                 amps[p - 1] / last - 1.0
@@ -115,28 +119,28 @@ fn main() {
                 .iter()
                 .map(|a| (a / last - 1.0).abs())
                 .fold(0.0, f64::max);
-            println!("  largest |relative change| from period {from} to the last: {worst:.2e}");
+            outln!("  largest |relative change| from period {from} to the last: {worst:.2e}");
         }
     }
-    println!("live heap and resident memory (after step: live bytes, resident kB):");
+    outln!("live heap and resident memory (after step: live bytes, resident kB):");
     for (k, live, rss) in &heap {
-        println!("  {k:7}: {live:10} B, {rss:7} kB");
+        outln!("  {k:7}: {live:10} B, {rss:7} kB");
     }
-    println!(
+    outln!(
         "frozen free-surface Jacobians factorised: {}",
         sim.free_surface_jacobians()
     );
-    println!(
+    outln!(
         "allocations per step {:.0}",
         CALLS.load(Ordering::Relaxed) as f64 / steps as f64
     );
-    println!(
+    outln!(
         "step time {:.3} ms over the first 1000 steps, {:.3} ms over the last 1000",
         t_first * 1e3,
         t_last * 1e3
     );
-    println!("fastest mean step time of 100 steps, per tenth of the run (up to step: ms):");
+    outln!("fastest mean step time of 100 steps, per tenth of the run (up to step: ms):");
     for (k, t) in &fastest {
-        println!("  {k:7}: {:.3}", t * 1e3);
+        outln!("  {k:7}: {:.3}", t * 1e3);
     }
 }

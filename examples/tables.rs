@@ -12,6 +12,10 @@
 //! impulsive potential (eq. 27); where the acceleration is not zero also a'22 from the solved
 //! phi_t divided by the acceleration.
 
+#[macro_use]
+#[path = "support/out.rs"]
+mod out;
+
 #[path = "../tests/support/circle_table.rs"]
 mod circle_table;
 
@@ -24,39 +28,39 @@ fn main() {
         .unwrap_or(400);
     for (table, rotation) in [(1, false), (2, true)] {
         let w = if rotation { 1 } else { 0 };
-        println!(
+        outln!(
             "\nTable {table}: comparison of methods to the analytic solution, Omega = dOmega/dt = {w}, N = {n}"
         );
-        print!("{:<6} {:<14}", "t", "value");
+        out!("{:<6} {:<14}", "t", "value");
         for f in FORMULATIONS {
-            print!(" {:>16}", f.name());
+            out!(" {:>16}", f.name());
         }
-        println!();
+        outln!();
         for (k, t) in TIMES.iter().enumerate() {
             let rows: Vec<_> = FORMULATIONS
                 .iter()
                 .map(|&f| row(f, n, *t, rotation))
                 .collect();
             let tl = ["0", "pi/4", "pi/2"][k];
-            print!("{tl:<6} {:<14}", "nRMS(phi_nt)");
+            out!("{tl:<6} {:<14}", "nRMS(phi_nt)");
             for r in &rows {
-                print!(" {:>16.4e}", r.rhs_error);
+                out!(" {:>16.4e}", r.rhs_error);
             }
-            print!("\n{:<6} {:<14}", "", "nRMS(phi_t)");
+            out!("\n{:<6} {:<14}", "", "nRMS(phi_t)");
             for r in &rows {
-                print!(" {:>16.4e}", r.phi_t_error);
+                out!(" {:>16.4e}", r.phi_t_error);
             }
-            print!("\n{:<6} {:<14}", "", "a'22, a'32");
+            out!("\n{:<6} {:<14}", "", "a'22, a'32");
             for r in &rows {
-                print!(" {:>16}", format!("{:.5}, {:.0e}", r.a22, r.a32.abs()));
+                out!(" {:>16}", format!("{:.5}, {:.0e}", r.a22, r.a32.abs()));
             }
             if rows[0].a22_phi_t.is_some() {
-                print!("\n{:<6} {:<14}", "", "a'22 (phi_t)");
+                out!("\n{:<6} {:<14}", "", "a'22 (phi_t)");
                 for r in &rows {
-                    print!(" {:>16.6}", r.a22_phi_t.unwrap_or(f64::NAN));
+                    out!(" {:>16.6}", r.a22_phi_t.unwrap_or(f64::NAN));
                 }
             }
-            println!();
+            outln!();
         }
     }
 }
