@@ -119,12 +119,17 @@ enum AccpotStatus accpot_get_output(struct AccpotSim *sim, const char *name, dou
 // on `sim`. NULL gives "".
 const char *accpot_last_error(const struct AccpotSim *sim);
 
-// The latest warning of `sim` ("" if there was none): kinematic inputs of a degree of freedom
-// in input mode that are not the motion of one body (judged when `accpot_do_step` leaves a
-// communication point, against the inputs the previous step left from; reported once per
-// degree of freedom, and the step goes on and returns as without it). Valid until the next
-// warning or `accpot_free`. NULL gives "".
+// The warnings of the latest `accpot_do_step` that left any, one per line ("" if there was
+// none): kinematic inputs of a degree of freedom in input mode that are not the motion of one
+// body (judged when `accpot_do_step` leaves a communication point, against the inputs the
+// previous step left from; reported once per degree of freedom, and the step goes on and
+// returns as without it). Valid until the next warning or `accpot_free`. NULL gives "".
 const char *accpot_last_warning(const struct AccpotSim *sim);
+
+// The number of warnings `sim` has left since `accpot_new` (each a line of
+// `accpot_last_warning` when it came): a host that reports them compares it with the count it
+// saw last, and reads `accpot_last_warning` when it grew. NULL gives 0.
+size_t accpot_warning_count(const struct AccpotSim *sim);
 
 // Serialize the state into `buf` of `capacity` bytes and write its size to `*size`. With a
 // too small (or NULL with capacity 0) buffer, writes the size and returns

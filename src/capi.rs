@@ -116,6 +116,7 @@ pub struct AccpotSim {
     poisoned: bool,
     last_error: CString,
     last_warning: CString,
+    warning_count: usize,
 }
 
 fn status_of(e: &Error) -> AccpotStatus {
@@ -250,6 +251,7 @@ pub extern "C" fn accpot_new() -> *mut AccpotSim {
             poisoned: false,
             last_error: CString::default(),
             last_warning: CString::default(),
+            warning_count: 0,
         }))
     })
     .unwrap_or(std::ptr::null_mut())
@@ -355,8 +357,11 @@ pub unsafe extern "C" fn accpot_do_step(sim: *mut AccpotSim, step: f64) -> Accpo
             let sim = s.running()?;
             let t = sim.time() + step;
             let result = sim.step_to(t);
-            if let Some(w) = sim.take_warnings().pop() {
-                s.last_warning = CString::new(w.replace('\0', "")).unwrap_or_default();
+            let warnings = sim.take_warnings();
+            if !warnings.is_empty() {
+                s.warning_count += warnings.len();
+                let text = warnings.join("\n").replace('\0', "");
+                s.last_warning = CString::new(text).unwrap_or_default();
             }
             result?;
             Ok(())
@@ -417,11 +422,11 @@ pub unsafe extern "C" fn accpot_last_error(sim: *const AccpotSim) -> *const c_ch
     unsafe { &*sim }.last_error.as_ptr()
 }
 
-/// The latest warning of `sim` ("" if there was none): kinematic inputs of a degree of freedom
-/// in input mode that are not the motion of one body (judged when `accpot_do_step` leaves a
-/// communication point, against the inputs the previous step left from; reported once per
-/// degree of freedom, and the step goes on and returns as without it). Valid until the next
-/// warning or `accpot_free`. NULL gives "".
+/// The warnings of the latest `accpot_do_step` that left any, one per line ("" if there was
+/// none): kinematic inputs of a degree of freedom in input mode that are not the motion of one
+/// body (judged when `accpot_do_step` leaves a communication point, against the inputs the
+/// previous step left from; reported once per degree of freedom, and the step goes on and
+/// returns as without it). Valid until the next warning or `accpot_free`. NULL gives "".
 #[unsafe(no_mangle)]
 pub unsafe extern "C" fn accpot_last_warning(sim: *const AccpotSim) -> *const c_char {
     if sim.is_null() {
@@ -429,6 +434,18 @@ pub unsafe extern "C" fn accpot_last_warning(sim: *const AccpotSim) -> *const c_
     }
     // SAFETY: a live handle (docs).
     unsafe { &*sim }.last_warning.as_ptr()
+}
+
+/// The number of warnings `sim` has left since `accpot_new` (each a line of
+/// `accpot_last_warning` when it came): a host that reports them compares it with the count it
+/// saw last, and reads `accpot_last_warning` when it grew. NULL gives 0.
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn accpot_warning_count(sim: *const AccpotSim) -> usize {
+    if sim.is_null() {
+        return 0;
+    }
+    // SAFETY: a live handle (docs).
+    unsafe { &*sim }.warning_count
 }
 
 /// Serialize the state into `buf` of `capacity` bytes and write its size to `*size`. With a

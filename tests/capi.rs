@@ -217,11 +217,55 @@ fn inconsistent_inputs_leave_a_warning() {
             let w = warning(s);
             if consistent {
                 assert_eq!(w, "");
+                assert_eq!(accpot_warning_count(s), 0);
             } else {
                 assert!(w.contains("input.heave.position changed by"), "{w}");
                 assert!(w.contains("not the motion of one body"), "{w}");
+                assert_eq!(accpot_warning_count(s), 1);
             }
             accpot_free(s);
         }
+        assert_eq!(accpot_warning_count(null()), 0);
+    }
+}
+
+/// Two degrees of freedom whose inputs are off in the same step: both warnings are kept, one per
+/// line, and counted; later steps add none (once per degree of freedom).
+#[test]
+fn every_warning_of_a_step_is_kept_and_counted() {
+    unsafe {
+        let s = accpot_new();
+        for dof in [c"motion.sway.mode", c"motion.heave.mode"] {
+            assert_eq!(
+                accpot_set_parameter_string(s, dof.as_ptr(), c"input".as_ptr()),
+                AccpotStatus::AccpotOk
+            );
+        }
+        assert_eq!(accpot_init(s), AccpotStatus::AccpotOk, "{}", last_error(s));
+        let mut counts = Vec::new();
+        for k in 0..5 {
+            let t = 0.05 * k as f64;
+            let mut i = AccpotInputs::default();
+            // Constant accelerations from rest, the velocities left at 0.
+            for d in [0, 1] {
+                i.position[d] = 0.25 * t * t;
+                i.acceleration[d] = 0.5;
+            }
+            assert_eq!(accpot_set_inputs(s, &i), AccpotStatus::AccpotOk);
+            assert_eq!(accpot_do_step(s, 0.05), AccpotStatus::AccpotOk);
+            counts.push(accpot_warning_count(s));
+        }
+        let w = CStr::from_ptr(accpot_last_warning(s))
+            .to_string_lossy()
+            .into_owned();
+        let lines: Vec<&str> = w.lines().collect();
+        assert_eq!(lines.len(), 2, "{w}");
+        for dof in ["sway", "heave"] {
+            let named = format!("input.{dof}.position changed by");
+            assert!(lines.iter().any(|l| l.contains(&named)), "{w}");
+        }
+        // The first step starts the comparison; the second finds both; none after.
+        assert_eq!(counts, [0, 2, 2, 2, 2]);
+        accpot_free(s);
     }
 }
