@@ -213,6 +213,150 @@ fn bad_options_fail_with_a_message() {
         assert_ne!(code, 0, "{args:?}");
         assert!(err.contains(needle), "{args:?}: {err}");
     }
+    // Frequency sweeps: the list's form, its frequencies checked before any run, and the
+    // options of other commands.
+    let forced = "coefficients --dof heave --amplitude 0.1 --sigma";
+    for (sigma, rest, needle) in [
+        ("0.4:2.4", "", "is not FROM:TO:N"),
+        ("2.4:0.4:5", "", "from a lower to a higher frequency"),
+        ("0.4:2.4:1", "", "must be a whole number from 2 to 1000"),
+        ("0.4:2.4:5000", "", "must be a whole number from 2 to 1000"),
+        ("1.2,x", "", "`x` is not a finite number"),
+        ("1.2,inf", "", "`inf` is not a finite number"),
+        ("1.2,2000", "", "motion.heave.frequency"),
+        ("1.6", "--plot out.png", "--plot draws a sweep"),
+        (
+            "1.6",
+            "--duration 10",
+            "--duration and --step are options of simulate",
+        ),
+    ] {
+        let args: Vec<&str> = forced
+            .split(' ')
+            .chain([sigma])
+            .chain(rest.split(' ').filter(|a| !a.is_empty()))
+            .collect();
+        let (code, out, err) = accpot(&args);
+        assert_eq!(code, 2, "{args:?}");
+        assert!(err.contains(needle), "{args:?}: {err}");
+        assert!(!out.contains("rad/s"), "{args:?}: a run started: {out}");
+    }
+    for (args, needle) in [
+        (
+            "simulate --dof heave --amplitude 0.1 --sigma 1,2",
+            "simulate: --sigma with several frequencies (a sweep) is an option of coefficients",
+        ),
+        (
+            "demo --plot x.png",
+            "demo: --plot is an option of coefficients",
+        ),
+    ] {
+        let args: Vec<&str> = args.split(' ').collect();
+        let (code, _, err) = accpot(&args);
+        assert_eq!(code, 2, "{args:?}");
+        assert!(err.contains(needle), "{args:?}: {err}");
+    }
+}
+
+/// `coefficients --sigma S1,S2,...`: one forced run per frequency, each the same to every digit
+/// as the single run at that frequency, in the table, the JSON array, the CSV file and the plot.
+#[test]
+fn a_frequency_sweep_is_the_single_runs_side_by_side() {
+    let dir = std::env::temp_dir().join(format!("accpot-sweep-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let (csv, png) = (dir.join("sweep.csv"), dir.join("sweep.png"));
+    let forced = [
+        "coefficients",
+        "--dof",
+        "heave",
+        "--amplitude",
+        "0.1",
+        "--periods",
+        "5",
+    ];
+    let with = |extra: &[&str]| {
+        let args: Vec<&str> = forced.iter().chain(extra).copied().collect();
+        let (code, out, err) = accpot(&args);
+        assert_eq!(code, 0, "{args:?}: {err}");
+        out
+    };
+    let (csv_s, png_s) = (csv.to_str().unwrap(), png.to_str().unwrap());
+    let out = with(&[
+        "--sigma", "1.2,1.6", "--json", "--output", csv_s, "--plot", png_s,
+    ]);
+    let sweep: serde_json::Value = serde_json::from_str(out.trim()).expect("a JSON array");
+    let sweep = sweep.as_array().expect("an array");
+    assert_eq!(sweep.len(), 2);
+    let text = std::fs::read_to_string(&csv).unwrap();
+    let lines: Vec<&str> = text.lines().collect();
+    assert_eq!(lines.len(), 3, "{text}");
+    assert!(
+        lines[0].starts_with("sigma,added_mass.sway,added_mass.heave,"),
+        "{}",
+        lines[0]
+    );
+    let one = dir.join("one.csv");
+    let one_s = one.to_str().unwrap();
+    for (k, sigma) in ["1.2", "1.6"].into_iter().enumerate() {
+        let out = with(&["--sigma", sigma, "--json", "--output", one_s]);
+        let single: serde_json::Value = serde_json::from_str(out.trim()).unwrap();
+        // The plain single run, without a file.
+        let plain: serde_json::Value =
+            serde_json::from_str(with(&["--sigma", sigma, "--json"]).trim()).unwrap();
+        for key in [
+            "sigma",
+            "added_mass",
+            "damping",
+            "added_mass_nd",
+            "damping_nd",
+            "area",
+        ] {
+            assert_eq!(sweep[k][key], single[key], "sigma {sigma}: {key}");
+            assert_eq!(plain[key], single[key], "sigma {sigma}: {key}");
+        }
+        let single_csv = std::fs::read_to_string(&one).unwrap();
+        let single_lines: Vec<&str> = single_csv.lines().collect();
+        assert_eq!(single_lines, [lines[0], lines[1 + k]], "sigma {sigma}");
+        assert_eq!(lines[1 + k].split(',').count(), 13);
+    }
+    let bytes = std::fs::read(&png).unwrap();
+    assert_eq!(&bytes[1..4], b"PNG");
+    let size = |at: usize| u32::from_be_bytes(bytes[at..at + 4].try_into().unwrap());
+    assert_eq!((size(16), size(20)), (1400, 900));
+    // The table: a row per frequency, FROM:TO:N equally spaced.
+    let out = with(&["--sigma", "1.2:1.6:3"]);
+    let rows: Vec<&str> = out.lines().skip(2).collect();
+    assert_eq!(rows.len(), 3, "{out}");
+    for (row, sigma) in rows.iter().zip(["1.2", "1.4", "1.6"]) {
+        assert_eq!(row.split_whitespace().next(), Some(sigma), "{out}");
+    }
+    // A frequency that fails stops the sweep with its name; the rows before it stay.
+    let failing = dir.join("failing.csv");
+    let args = [
+        "coefficients",
+        "--dof",
+        "heave",
+        "--amplitude",
+        "5",
+        "--periods",
+        "5",
+        "--sigma",
+        "0.4,1.6,2.4",
+        "--output",
+        failing.to_str().unwrap(),
+    ];
+    let (code, out, err) = accpot(&args);
+    assert_eq!(code, 2, "{out}");
+    assert!(err.contains("at sigma = 1.6 rad/s: at t = "), "{err}");
+    assert!(
+        err.contains("holds the frequencies up to 0.4 rad/s"),
+        "{err}"
+    );
+    assert_eq!(out.lines().skip(2).count(), 1, "{out}");
+    let kept = std::fs::read_to_string(&failing).unwrap();
+    assert_eq!(kept.lines().count(), 2, "{kept}");
+    assert!(kept.lines().nth(1).unwrap().starts_with("4e-1,"), "{kept}");
+    std::fs::remove_dir_all(&dir).unwrap();
 }
 
 #[test]

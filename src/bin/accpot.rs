@@ -18,8 +18,12 @@ USAGE:
       The paper's forced heave of the half-submerged circle (R = 10 m, 0.1 m at 1.6 rad/s):
       prints the coefficients against the frequency-domain reference, writes DIR/demo.csv,
       DIR/demo.json and the plot DIR/demo.png (DIR defaults to out/).
-  accpot coefficients SECTION MOTION [MESH] [--json]
-      Added mass and damping of the forced column from a forced-motion run.
+  accpot coefficients SECTION MOTION [MESH] [--json] [--output FILE.csv] [--plot FILE.png]
+      Added mass and damping of the forced column from a forced-motion run. With
+      --sigma S1,S2,... or --sigma FROM:TO:N (N frequencies, both ends included) one run per
+      frequency, the free surface and the ramp sized for each (unless --wave-frequency and
+      --ramp-time fix them): a table row as each run ends, --json an array, --output a CSV
+      file of every coefficient, --plot a'_jj and b'_jj against the frequency.
   accpot simulate SECTION MOTION [MESH] [BODY] [--duration S] [--step DT] [--output FILE.csv]
       Time series (motions, every force part, M*, wave probes) as CSV (stdout by default);
       columns named like the FMU's outputs (time, body.heave.position, force.heave.total, ...),
@@ -62,6 +66,62 @@ struct Options {
     output: Option<PathBuf>,
     out_dir: PathBuf,
     motion_file: Option<PathBuf>,
+    /// `--sigma`'s values: one, or the frequencies of a sweep (`coefficients`).
+    sigmas: Vec<f64>,
+    plot: Option<PathBuf>,
+}
+
+/// Frequencies a sweep may hold.
+const MAX_SWEEP: usize = 1000;
+
+/// `--sigma`'s value: `S`, `S1,S2,...` or `FROM:TO:N` (N equally spaced values, both ends
+/// included).
+fn sigma_list(flag: &str, v: Option<&String>) -> Result<Vec<f64>> {
+    let v = v.ok_or_else(|| bad(format!("option {flag} needs a value")))?;
+    let value = |t: &str| -> Result<f64> {
+        t.trim()
+            .parse::<f64>()
+            .ok()
+            .filter(|x| x.is_finite())
+            .ok_or_else(|| bad(format!("option {flag}: `{t}` is not a finite number")))
+    };
+    let list = if let Some((from, rest)) = v.split_once(':') {
+        let (to, n) = rest.split_once(':').ok_or_else(|| {
+            bad(format!(
+                "option {flag}: `{v}` is not FROM:TO:N (e.g. 0.4:2.4:11)"
+            ))
+        })?;
+        let (from, to) = (value(from)?, value(to)?);
+        let n = n
+            .trim()
+            .parse::<usize>()
+            .ok()
+            .filter(|n| (2..=MAX_SWEEP).contains(n))
+            .ok_or_else(|| {
+                bad(format!(
+                    "option {flag}: the count in `{v}` must be a whole number from 2 to {MAX_SWEEP}"
+                ))
+            })?;
+        if from >= to {
+            return Err(bad(format!(
+                "option {flag}: `{v}` must go from a lower to a higher frequency"
+            )));
+        }
+        // Rounded to 12 digits, so that 0.4:2.4:11 gives 1.2, not 1.2000000000000002.
+        let round = |x: f64| format!("{x:.11e}").parse::<f64>().unwrap_or(x);
+        (0..n)
+            .map(|k| round(from + (to - from) * k as f64 / (n - 1) as f64))
+            .collect()
+    } else {
+        v.split(',').map(value).collect::<Result<Vec<f64>>>()?
+    };
+    if list.len() > MAX_SWEEP {
+        return Err(bad(format!(
+            "option {flag}: {} frequencies, at most {MAX_SWEEP}",
+            list.len()
+        )));
+    }
+    Ok(list)
 }
 
 fn bad(msg: impl Into<String>) -> Error {
@@ -102,6 +162,8 @@ fn parse(args: &[String]) -> Result<Options> {
         output: None,
         out_dir: PathBuf::from("out"),
         motion_file: None,
+        sigmas: Vec::new(),
+        plot: None,
     };
     // Start from no motion; --dof and --motion add harmonic motions.
     for m in o.config.motion.iter_mut() {
@@ -149,7 +211,10 @@ fn parse(args: &[String]) -> Result<Options> {
                 })?);
             }
             "--amplitude" => amplitude = Some(number(a, it.next())?),
-            "--sigma" => sigma = Some(number(a, it.next())?),
+            "--sigma" => {
+                o.sigmas = sigma_list(a, it.next())?;
+                sigma = o.sigmas.first().copied();
+            }
             "--phase" => phase = number(a, it.next())?,
             "--motion" => {
                 let v = it
@@ -250,6 +315,11 @@ fn parse(args: &[String]) -> Result<Options> {
                         .ok_or_else(|| bad("option --output needs a file"))?,
                 ))
             }
+            "--plot" => {
+                o.plot = Some(PathBuf::from(
+                    it.next().ok_or_else(|| bad("option --plot needs a file"))?,
+                ))
+            }
             "--out" => {
                 o.out_dir = PathBuf::from(
                     it.next()
@@ -310,6 +380,14 @@ fn coefficients(o: &Options) -> Result<String> {
     let dof = o
         .dof
         .ok_or_else(|| bad("coefficients needs --dof, --amplitude and --sigma"))?;
+    if o.duration.is_some() || o.step.is_some() {
+        return Err(bad(
+            "coefficients: --duration and --step are options of simulate (a forced run lasts --periods periods of --steps-per-period steps)",
+        ));
+    }
+    if o.sigmas.len() > 1 || o.output.is_some() || o.plot.is_some() {
+        return sweep(o, dof);
+    }
     let t = std::time::Instant::now();
     let c = forced_coefficients(&o.config, dof, o.periods, o.steps_per_period)?;
     let wall = t.elapsed().as_secs_f64();
@@ -338,6 +416,157 @@ fn coefficients(o: &Options) -> Result<String> {
         );
     }
     Ok(s)
+}
+
+/// The columns of a sweep's CSV file.
+fn sweep_columns() -> String {
+    let mut cols = vec!["sigma".to_string()];
+    for what in ["added_mass", "damping", "added_mass_nd", "damping_nd"] {
+        for d in Dof::ALL {
+            cols.push(format!("{what}.{}", d.name()));
+        }
+    }
+    cols.join(",") + "\n"
+}
+
+/// `coefficients` over the frequencies of `--sigma` (or into `--output`'s CSV file): one forced
+/// run each, the free surface and the ramp sized for each frequency unless given. The table's
+/// rows (and the file's) are written as the runs end; `--plot` draws a'_jj and b'_jj.
+fn sweep(o: &Options, dof: Dof) -> Result<String> {
+    if o.plot.is_some() && o.sigmas.len() < 2 {
+        return Err(bad(
+            "option --plot draws a sweep: give --sigma several frequencies (S1,S2,... or FROM:TO:N)",
+        ));
+    }
+    let j = dof.index();
+    let config_at = |sigma: f64| {
+        let mut c = o.config.clone();
+        c.motion[j].frequency = sigma;
+        c
+    };
+    // Every frequency checked before the first run.
+    for &sigma in &o.sigmas {
+        config_at(sigma).validate()?;
+    }
+    let mut screen = (!o.json).then(Rows::stdout);
+    let mut file = o.output.as_deref().map(Rows::file);
+    let mut done: Vec<Coefficients> = Vec::new();
+    let mut objects = Vec::new();
+    for &sigma in &o.sigmas {
+        let t = std::time::Instant::now();
+        let c = forced_coefficients(&config_at(sigma), dof, o.periods, o.steps_per_period)
+            .map_err(|e| {
+                if let Some(f) = file.as_mut() {
+                    let _ = f.flush();
+                }
+                let held = match (&o.output, done.last()) {
+                    (Some(p), Some(c)) => format!(
+                        " ({} holds the frequencies up to {} rad/s)",
+                        p.display(),
+                        c.sigma
+                    ),
+                    _ => String::new(),
+                };
+                Error::new(e.kind(), format!("at sigma = {sigma} rad/s: {e}{held}"))
+            })?;
+        let wall = t.elapsed().as_secs_f64();
+        if let Some(r) = screen.as_mut() {
+            let mut text = String::new();
+            if done.is_empty() {
+                text = format!(
+                    "forced {}, amplitude {}; A = {:.4} m2, B = {:.4} m\n",
+                    dof.name(),
+                    c.amplitude,
+                    c.area,
+                    c.beam
+                );
+                text += "sigma [rad/s]  sigma^2 B/2g   a_jj            b_jj            a'_jj       b'_jj       run [s]\n";
+            }
+            text += &format!(
+                "{:<14} {:<13.6} {:>15.6e} {:>15.6e} {:>11.6} {:>11.6} {:>9.2}\n",
+                c.sigma,
+                c.sigma * c.sigma * c.beam / (2.0 * o.config.fluid.gravity),
+                c.added_mass[j],
+                c.damping[j],
+                c.added_mass_nd[j],
+                c.damping_nd[j],
+                wall
+            );
+            let go_on = r.line(&text)?;
+            r.flush()?;
+            if !go_on {
+                // The reader has gone (`| head`): nothing more is wanted.
+                return Ok(String::new());
+            }
+        }
+        if let Some(f) = file.as_mut() {
+            if done.is_empty() {
+                f.line(&sweep_columns())?;
+            }
+            let mut v = vec![c.sigma];
+            for part in [&c.added_mass, &c.damping, &c.added_mass_nd, &c.damping_nd] {
+                v.extend_from_slice(&part[..]);
+            }
+            f.line(&csv_line(&v))?;
+        }
+        if o.json {
+            objects.push(coefficients_json(&c, o, wall));
+        }
+        done.push(c);
+    }
+    let mut out = String::new();
+    if o.json {
+        // One frequency prints the object `coefficients --json` prints; several, an array.
+        out = match &objects[..] {
+            [one] => format!("{one}\n"),
+            many => format!("[\n{}\n]\n", many.join(",\n")),
+        };
+    }
+    if let (Some(f), Some(p)) = (file.as_mut(), &o.output) {
+        f.flush()?;
+        if !o.json {
+            out += &format!("wrote {}\n", p.display());
+        }
+    }
+    if let Some(p) = &o.plot {
+        let x: Vec<f64> = done.iter().map(|c| c.sigma).collect();
+        let a: Vec<f64> = done.iter().map(|c| c.added_mass_nd[j]).collect();
+        let b: Vec<f64> = done.iter().map(|c| c.damping_nd[j]).collect();
+        let n = dof.name();
+        // The paper's indices: 2 sway, 3 heave, 4 roll.
+        let (ya, yb) = (format!("a'_{0}{0}", j + 2), format!("b'_{0}{0}", j + 2));
+        let (ta, tb) = (
+            format!("Added mass, {n} due to {n}"),
+            format!("Damping, {n} due to {n}"),
+        );
+        let panels = [
+            accpot::plot::Panel {
+                title: &ta,
+                y_label: &ya,
+                x_label: "sigma [rad/s]",
+                series: vec![accpot::plot::Series {
+                    label: "accpot",
+                    x: &x,
+                    y: &a,
+                }],
+            },
+            accpot::plot::Panel {
+                title: &tb,
+                y_label: &yb,
+                x_label: "sigma [rad/s]",
+                series: vec![accpot::plot::Series {
+                    label: "accpot",
+                    x: &x,
+                    y: &b,
+                }],
+            },
+        ];
+        accpot::plot::draw(p, 1400, 900, 1, &panels)?;
+        if !o.json {
+            out += &format!("wrote {}\n", p.display());
+        }
+    }
+    Ok(out)
 }
 
 /// Where `simulate` writes its rows, and what it has written.
@@ -555,6 +784,16 @@ fn run(args: &[String]) -> Result<String> {
         }
         "coefficients" | "simulate" | "demo" => {
             let o = parse(&args[1..])?;
+            if cmd != "coefficients" && o.sigmas.len() > 1 {
+                return Err(bad(format!(
+                    "{cmd}: --sigma with several frequencies (a sweep) is an option of coefficients"
+                )));
+            }
+            if cmd != "coefficients" && o.plot.is_some() {
+                return Err(bad(format!(
+                    "{cmd}: --plot is an option of coefficients (a sweep's a'_jj and b'_jj)"
+                )));
+            }
             if cmd != "simulate" && o.motion_file.is_some() {
                 return Err(bad(format!(
                     "{cmd}: --motion-file is an option of simulate (the coefficients come from forced harmonic motions)"
