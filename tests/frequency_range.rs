@@ -1,5 +1,5 @@
-//! The forced heave of the half-immersed circle over a range of frequencies against Ursell's
-//! multipole solution (`tests/support/ursell.rs`), itself checked against the independent
+//! The forced heave and sway of the half-immersed circle over a range of frequencies against
+//! Ursell's multipole solution (`tests/support/ursell.rs`), itself checked against the independent
 //! reference of the paper's case (`tests/data/paper-cases.json`, sigma = 1.6 rad/s).
 
 #[path = "support/ursell.rs"]
@@ -28,41 +28,74 @@ fn ursell_matches_the_reference_at_the_paper_case() {
     }
     assert!((last.0 / a_ref - 1.0).abs() < 1e-5, "{last:?}");
     assert!((last.1 / b_ref - 1.0).abs() < 1e-4, "{last:?}");
+    let (a_ref, b_ref) = reference("semicircle", 0, 0).unwrap();
+    for terms in [8, 16, 32] {
+        let (a, b) = ursell::sway(RADIUS, 1.6, G, terms);
+        println!(
+            "{terms} multipoles: a22/rho {a:.6} ({:+.2e}), b22/rho {b:.6} ({:+.2e})",
+            a / a_ref - 1.0,
+            b / b_ref - 1.0
+        );
+        last = (a, b);
+    }
+    assert!((last.0 / a_ref - 1.0).abs() < 1e-4, "{last:?}");
+    assert!((last.1 / b_ref - 1.0).abs() < 1e-4, "{last:?}");
 }
+
+/// The time-domain coefficients of `dof` forced at 0.1 m (default settings, 50 steps a period,
+/// 7 periods) against Ursell's at each frequency: the largest relative errors (a, b).
+fn against_ursell(dof: Dof, sigmas: &[f64]) -> Vec<(f64, f64, f64)> {
+    let i = dof.index();
+    sigmas
+        .iter()
+        .map(|&sigma| {
+            let mut c = Config::default();
+            for m in c.motion.iter_mut() {
+                m.mode = MotionMode::Fixed;
+                m.amplitude = 0.0;
+            }
+            let m = &mut c.motion[i];
+            m.mode = MotionMode::Harmonic;
+            m.frequency = sigma;
+            m.amplitude = 0.1;
+            let r = forced_coefficients(&c, dof, 7, 50).unwrap();
+            let (a, b) = (r.added_mass[i] / RHO, r.damping[i] / RHO);
+            let (a_u, b_u) = match dof {
+                Dof::Heave => ursell::heave(RADIUS, sigma, G, 32),
+                _ => ursell::sway(RADIUS, sigma, G, 32),
+            };
+            let (ea, eb) = (a / a_u - 1.0, b / b_u - 1.0);
+            println!(
+                "{} sigma {sigma}: KR {:.3}, a/rho {a:.5} (Ursell {a_u:.5}, {:+.3}%), b/rho {b:.5} (Ursell {b_u:.5}, {:+.3}%)",
+                dof.name(),
+                sigma * sigma * RADIUS / G,
+                100.0 * ea,
+                100.0 * eb,
+            );
+            (sigma, ea, eb)
+        })
+        .collect()
+}
+
+const SIGMAS: [f64; 7] = [0.4, 0.6, 0.8, 1.2, 1.6, 2.0, 2.4];
 
 /// Added mass within 0.1% and damping within 1% of Ursell's from KR = 0.16 to 5.9 at the default
 /// mesh and 50 steps a period (observed at most 0.055% and 0.66%, the damping's error growing
 /// with the frequency as the damping itself falls; docs/method.md, "Accuracy over frequency").
 #[test]
 fn heave_over_a_range_of_frequencies_matches_ursell() {
-    let mut worst = (0.0f64, 0.0f64);
-    for sigma in [0.4, 0.6, 0.8, 1.2, 1.6, 2.0, 2.4] {
-        let mut c = Config::default();
-        for m in c.motion.iter_mut() {
-            m.mode = MotionMode::Fixed;
-            m.amplitude = 0.0;
-        }
-        let m = &mut c.motion[Dof::Heave.index()];
-        m.mode = MotionMode::Harmonic;
-        m.frequency = sigma;
-        m.amplitude = 0.1;
-        let r = forced_coefficients(&c, Dof::Heave, 7, 50).unwrap();
-        let (a, b) = (r.added_mass[1] / RHO, r.damping[1] / RHO);
-        let (a_u, b_u) = ursell::heave(RADIUS, sigma, G, 32);
-        let (ea, eb) = (a / a_u - 1.0, b / b_u - 1.0);
-        println!(
-            "sigma {sigma}: KR {:.3}, a33/rho {a:.5} (Ursell {a_u:.5}, {:+.3}%), b33/rho {b:.5} (Ursell {b_u:.5}, {:+.3}%)",
-            sigma * sigma * RADIUS / G,
-            100.0 * ea,
-            100.0 * eb,
-        );
-        assert!(ea.abs() < 1e-3, "sigma {sigma}: a33 {a} against {a_u}");
-        assert!(eb.abs() < 1e-2, "sigma {sigma}: b33 {b} against {b_u}");
-        worst = (worst.0.max(ea.abs()), worst.1.max(eb.abs()));
+    for (sigma, ea, eb) in against_ursell(Dof::Heave, &SIGMAS) {
+        assert!(ea.abs() < 1e-3, "sigma {sigma}: a33 off by {ea:+.3e}");
+        assert!(eb.abs() < 1e-2, "sigma {sigma}: b33 off by {eb:+.3e}");
     }
-    println!(
-        "largest errors: a33 {:.3}%, b33 {:.3}%",
-        100.0 * worst.0,
-        100.0 * worst.1
-    );
+}
+
+/// The same bounds in sway (observed at most 0.064% and 0.36%, the damping's largest error at
+/// the lowest frequency, where the sway damping is small).
+#[test]
+fn sway_over_a_range_of_frequencies_matches_ursell() {
+    for (sigma, ea, eb) in against_ursell(Dof::Sway, &SIGMAS) {
+        assert!(ea.abs() < 1e-3, "sigma {sigma}: a22 off by {ea:+.3e}");
+        assert!(eb.abs() < 1e-2, "sigma {sigma}: b22 off by {eb:+.3e}");
+    }
 }

@@ -1,7 +1,8 @@
 //! Ursell's multipole solution for the heave of a half-immersed circular cylinder in deep water
 //! (F. Ursell, "On the heaving motion of a circular cylinder on the surface of a fluid", Q J
-//! Mech Appl Math 2, 1949): the frequency-domain added mass and damping at any frequency, an
-//! independent reference for the time-domain solver.
+//! Mech Appl Math 2, 1949), and its antisymmetric counterpart for sway: the frequency-domain
+//! added mass and damping at any frequency, an independent reference for the time-domain
+//! solver.
 //!
 //! Axes of this file only: x horizontal, y positive downwards, fluid y > 0, polar angle theta
 //! from the downward vertical (x = r sin theta, y = r cos theta); time factor e^{-i sigma t};
@@ -45,40 +46,96 @@ fn e1(z: C) -> C {
     -EULER_GAMMA - z.ln() - sum
 }
 
-/// The source's regular standing part and its irregular part at (x >= 0, y > 0), with their
-/// gradients: (phi_s, d/dx, d/dy), (phi_c, d/dx, d/dy).
-fn source(x: f64, y: f64, k: f64) -> ([f64; 3], [f64; 3]) {
-    let e = (-k * y).exp();
+/// The symmetric (heave) or antisymmetric (sway) problem.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Mode {
+    /// Heave: a wave source and the multipoles of even order.
+    Heave,
+    /// Sway: a horizontal wave dipole (the source's x-derivative) and those of odd order.
+    Sway,
+}
+
+/// The wave term's irregular part (`c`) and regular part (`s`) at (x >= 0, y > 0), each as
+/// (value, d/dx, d/dy): the source `phi_c`, `phi_s` for heave, their x-derivatives for sway.
+fn wave(mode: Mode, x: f64, y: f64, k: f64) -> ([f64; 3], [f64; 3]) {
+    let e = PI * (-k * y).exp();
     let (s, c) = (k * x).sin_cos();
-    let phi_s = [PI * e * c, -PI * k * e * s, -PI * k * e * c];
     // -0.0 for x = 0: the lower side of E1's cut, the limit of x -> 0+.
     let z = C::new(-k * y, -(k * x));
     let f = z.exp() * e1(z);
     let fp = f - C::new(1.0, 0.0) / z;
-    let phi_c = [
-        PI * e * s - f.re,
-        PI * k * e * c - (fp * C::new(0.0, -k)).re,
-        -PI * k * e * s - (fp * -k).re,
-    ];
-    (phi_s, phi_c)
+    match mode {
+        Mode::Heave => (
+            [
+                e * s - f.re,
+                k * e * c - (fp * C::new(0.0, -k)).re,
+                -k * e * s + k * fp.re,
+            ],
+            [e * c, -k * e * s, -k * e * c],
+        ),
+        Mode::Sway => {
+            let fpp = fp + C::new(1.0, 0.0) / (z * z);
+            let k2 = k * k;
+            (
+                [
+                    k * e * c - (fp * C::new(0.0, -k)).re,
+                    -k2 * e * s + k2 * fpp.re,
+                    -k2 * e * c - (fpp * C::new(0.0, k2)).re,
+                ],
+                [-k * e * s, -k2 * e * c, k2 * e * s],
+            )
+        }
+    }
+}
+
+/// Multipole `m` (from 1) on r = a at angle `t`: (value, d/dr).
+fn multipole(mode: Mode, m: usize, ka: f64, a: f64, t: f64) -> (f64, f64) {
+    let (n, l) = match mode {
+        Mode::Heave => (2 * m, 2 * m - 1),
+        Mode::Sway => (2 * m + 1, 2 * m),
+    };
+    let (nf, lf) = (n as f64, l as f64);
+    let trig = |q: f64| match mode {
+        Mode::Heave => q.cos(),
+        Mode::Sway => q.sin(),
+    };
+    (
+        trig(nf * t) + ka / lf * trig(lf * t),
+        -(nf * trig(nf * t) + ka * trig(lf * t)) / a,
+    )
 }
 
 /// Added mass and damping over rho (m^2, m^2/s) of a half-immersed circle of radius `a` heaving
-/// at `sigma` under gravity `g`, with `terms` multipoles and twice as many collocation points
-/// per unknown pair.
+/// at `sigma` under gravity `g`, with `terms` multipoles.
 pub fn heave(a: f64, sigma: f64, g: f64, terms: usize) -> (f64, f64) {
+    solve(Mode::Heave, a, sigma, g, terms)
+}
+
+/// The same in sway.
+pub fn sway(a: f64, sigma: f64, g: f64, terms: usize) -> (f64, f64) {
+    solve(Mode::Sway, a, sigma, g, terms)
+}
+
+/// The least-squares solution with `terms` multipoles and `6 terms + 8` collocation points on
+/// the quarter circle, then the force.
+fn solve(mode: Mode, a: f64, sigma: f64, g: f64, terms: usize) -> (f64, f64) {
     let k = sigma * sigma / g;
     let ka = k * a;
     let points = 6 * terms + 8;
     let unknowns = 2 + 2 * terms;
+    // The body's normal velocity per unit velocity: cos theta in heave, sin theta in sway.
+    let normal = |t: f64| match mode {
+        Mode::Heave => t.cos(),
+        Mode::Sway => t.sin(),
+    };
     // Unknowns: c0 = p + i q, c_m = alpha_m + i beta_m; rows: real and imaginary parts of
-    // dphi/dr - cos theta at each point (W = 1).
+    // dphi/dr - normal velocity at each point (unit velocity).
     let mut a_mat = DMatrix::<f64>::zeros(2 * points, unknowns);
     let mut rhs = DVector::<f64>::zeros(2 * points);
     for j in 0..points {
         let t = (j as f64 + 0.5) * FRAC_PI_2 / points as f64;
         let (st, ct) = t.sin_cos();
-        let (ps, pc) = source(a * st, a * ct, k);
+        let (pc, ps) = wave(mode, a * st, a * ct, k);
         let dr = |p: [f64; 3]| st * p[1] + ct * p[2];
         let (c, s) = (dr(pc), dr(ps));
         let (re, im) = (2 * j, 2 * j + 1);
@@ -88,20 +145,19 @@ pub fn heave(a: f64, sigma: f64, g: f64, terms: usize) -> (f64, f64) {
         a_mat[(im, 0)] = -s;
         a_mat[(im, 1)] = c;
         for m in 1..=terms {
-            let n = 2 * m;
-            let f = -(n as f64 * (n as f64 * t).cos() + ka * ((n - 1) as f64 * t).cos()) / a;
+            let f = multipole(mode, m, ka, a, t).1;
             a_mat[(re, 1 + m)] = f;
             a_mat[(im, 1 + terms + m)] = f;
         }
-        rhs[re] = ct;
+        rhs[re] = normal(t);
     }
     let x = a_mat
         .svd(true, true)
         .solve(&rhs, 1e-14)
         .expect("the least-squares system has a solution");
     let c0 = C::new(x[0], x[1]);
-    // P = integral of phi cos theta ds over the wetted half circle (twice the quarter), by the
-    // Gauss-Legendre rule on panels of the quarter.
+    // P = integral of phi times the normal's component over the wetted half circle (twice the
+    // quarter), by the Gauss-Legendre rule on panels of the quarter.
     let (gx, gw) = gauss_legendre_5();
     let panels = 64;
     let mut p = C::new(0.0, 0.0);
@@ -110,18 +166,16 @@ pub fn heave(a: f64, sigma: f64, g: f64, terms: usize) -> (f64, f64) {
         for (u, w) in gx.iter().zip(&gw) {
             let t = h * (i as f64 + 0.5 + 0.5 * u);
             let (st, ct) = t.sin_cos();
-            let (ps, pc) = source(a * st, a * ct, k);
+            let (pc, ps) = wave(mode, a * st, a * ct, k);
             let mut phi = c0 * C::new(pc[0], -ps[0]);
             for m in 1..=terms {
-                let n = 2 * m;
-                let f = (n as f64 * t).cos() + ka / (n - 1) as f64 * ((n - 1) as f64 * t).cos();
-                phi += C::new(x[1 + m], x[1 + terms + m]) * f;
+                phi += C::new(x[1 + m], x[1 + terms + m]) * multipole(mode, m, ka, a, t).0;
             }
-            p += phi * (ct * 0.5 * h * w);
+            p += phi * (normal(t) * 0.5 * h * w);
         }
     }
     p *= 2.0 * a;
-    // F = -integral p n_y ds = -i sigma rho P = i sigma a33 - b33 per unit W.
+    // F = -integral p n ds = -i sigma rho P = i sigma a - b per unit velocity.
     (-p.re, -sigma * p.im)
 }
 
