@@ -14,6 +14,15 @@ fn accpot(args: &[&str]) -> (i32, String, String) {
     )
 }
 
+/// The coefficients of `coefficients --json`.
+const COEFFICIENT_KEYS: [&str; 5] = [
+    "sigma",
+    "added_mass",
+    "damping",
+    "added_mass_nd",
+    "damping_nd",
+];
+
 #[test]
 fn coefficients_json_has_the_documented_fields() {
     let (code, out, err) = accpot(&[
@@ -38,13 +47,7 @@ fn coefficients_json_has_the_documented_fields() {
     assert_eq!(code, 0, "{err}");
     let v: serde_json::Value = serde_json::from_str(out.trim()).expect("one JSON object");
     assert_eq!(v["forced_dof"], "sway");
-    for key in [
-        "sigma",
-        "added_mass",
-        "damping",
-        "added_mass_nd",
-        "damping_nd",
-    ] {
+    for key in COEFFICIENT_KEYS {
         assert!(!v[key].is_null(), "missing {key}");
     }
     // Unbounded circle: a'22 = 1, no damping.
@@ -303,14 +306,7 @@ fn a_frequency_sweep_is_the_single_runs_side_by_side() {
         // The plain single run, without a file.
         let plain: serde_json::Value =
             serde_json::from_str(with(&["--sigma", sigma, "--json"]).trim()).unwrap();
-        for key in [
-            "sigma",
-            "added_mass",
-            "damping",
-            "added_mass_nd",
-            "damping_nd",
-            "area",
-        ] {
+        for key in COEFFICIENT_KEYS.iter().chain(&["area"]) {
             assert_eq!(sweep[k][key], single[key], "sigma {sigma}: {key}");
             assert_eq!(plain[key], single[key], "sigma {sigma}: {key}");
         }

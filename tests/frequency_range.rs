@@ -13,33 +13,33 @@ const RADIUS: f64 = 10.0;
 const G: f64 = 9.81;
 const RHO: f64 = 1025.0;
 
+/// With 8, 16 and 32 multipoles against the reference; 32 within 1e-5 (a33) and 1e-4 (b33, a22,
+/// b22).
 #[test]
 fn ursell_matches_the_reference_at_the_paper_case() {
-    let (a_ref, b_ref) = reference("semicircle", 1, 1).unwrap();
-    let mut last = (0.0, 0.0);
-    for terms in [8, 16, 32] {
-        let (a, b) = ursell::heave(RADIUS, 1.6, G, terms);
-        println!(
-            "{terms} multipoles: a33/rho {a:.6} ({:+.2e}), b33/rho {b:.6} ({:+.2e})",
-            a / a_ref - 1.0,
-            b / b_ref - 1.0
-        );
-        last = (a, b);
+    for (name, j, solve, tolerance_a) in [
+        (
+            "33",
+            1,
+            ursell::heave as fn(f64, f64, f64, usize) -> (f64, f64),
+            1e-5,
+        ),
+        ("22", 0, ursell::sway, 1e-4),
+    ] {
+        let (a_ref, b_ref) = reference("semicircle", j, j).unwrap();
+        let mut last = (0.0, 0.0);
+        for terms in [8, 16, 32] {
+            let (a, b) = solve(RADIUS, 1.6, G, terms);
+            println!(
+                "{terms} multipoles: a{name}/rho {a:.6} ({:+.2e}), b{name}/rho {b:.6} ({:+.2e})",
+                a / a_ref - 1.0,
+                b / b_ref - 1.0
+            );
+            last = (a, b);
+        }
+        assert!((last.0 / a_ref - 1.0).abs() < tolerance_a, "{last:?}");
+        assert!((last.1 / b_ref - 1.0).abs() < 1e-4, "{last:?}");
     }
-    assert!((last.0 / a_ref - 1.0).abs() < 1e-5, "{last:?}");
-    assert!((last.1 / b_ref - 1.0).abs() < 1e-4, "{last:?}");
-    let (a_ref, b_ref) = reference("semicircle", 0, 0).unwrap();
-    for terms in [8, 16, 32] {
-        let (a, b) = ursell::sway(RADIUS, 1.6, G, terms);
-        println!(
-            "{terms} multipoles: a22/rho {a:.6} ({:+.2e}), b22/rho {b:.6} ({:+.2e})",
-            a / a_ref - 1.0,
-            b / b_ref - 1.0
-        );
-        last = (a, b);
-    }
-    assert!((last.0 / a_ref - 1.0).abs() < 1e-4, "{last:?}");
-    assert!((last.1 / b_ref - 1.0).abs() < 1e-4, "{last:?}");
 }
 
 /// The time-domain coefficients of `dof` forced at 0.1 m (default settings, 50 steps a period,

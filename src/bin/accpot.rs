@@ -534,33 +534,28 @@ fn sweep(o: &Options, dof: Dof) -> Result<String> {
         let b: Vec<f64> = done.iter().map(|c| c.damping_nd[j]).collect();
         let n = dof.name();
         // The paper's indices: 2 sway, 3 heave, 4 roll.
-        let (ya, yb) = (format!("a'_{0}{0}", j + 2), format!("b'_{0}{0}", j + 2));
-        let (ta, tb) = (
-            format!("Added mass, {n} due to {n}"),
-            format!("Damping, {n} due to {n}"),
-        );
-        let panels = [
-            accpot::plot::Panel {
-                title: &ta,
-                y_label: &ya,
-                x_label: "sigma [rad/s]",
-                series: vec![accpot::plot::Series {
-                    label: "accpot",
-                    x: &x,
-                    y: &a,
-                }],
-            },
-            accpot::plot::Panel {
-                title: &tb,
-                y_label: &yb,
-                x_label: "sigma [rad/s]",
-                series: vec![accpot::plot::Series {
-                    label: "accpot",
-                    x: &x,
-                    y: &b,
-                }],
-            },
+        let k = j + 2;
+        let curves = [
+            (
+                format!("Added mass, {n} due to {n}"),
+                format!("a'_{k}{k}"),
+                a,
+            ),
+            (format!("Damping, {n} due to {n}"), format!("b'_{k}{k}"), b),
         ];
+        let panels: Vec<accpot::plot::Panel> = curves
+            .iter()
+            .map(|(title, y_label, y)| accpot::plot::Panel {
+                title,
+                y_label,
+                x_label: "sigma [rad/s]",
+                series: vec![accpot::plot::Series {
+                    label: "accpot",
+                    x: &x,
+                    y,
+                }],
+            })
+            .collect();
         accpot::plot::draw(p, 1400, 900, 1, &panels)?;
         if !o.json {
             out += &format!("wrote {}\n", p.display());
