@@ -233,6 +233,16 @@ fn bad_options_fail_with_a_message() {
             "--duration 10",
             "--duration and --step are options of simulate",
         ),
+        (
+            "1.2,1.6",
+            "--plot /no/such/folder/p.png",
+            "cannot write /no/such/folder/p.png: the folder /no/such/folder does not exist",
+        ),
+        (
+            "1.6",
+            "--output /no/such/folder/c.csv",
+            "the folder /no/such/folder does not exist",
+        ),
     ] {
         let args: Vec<&str> = forced
             .split(' ')

@@ -444,9 +444,22 @@ fn sweep(o: &Options, dof: Dof) -> Result<String> {
         c.motion[j].frequency = sigma;
         c
     };
-    // Every frequency checked before the first run.
+    // Every frequency, and the folders of the files, checked before the first run.
     for &sigma in &o.sigmas {
         config_at(sigma).validate()?;
+    }
+    for path in o.output.iter().chain(&o.plot) {
+        let folder = match path.parent() {
+            Some(f) if !f.as_os_str().is_empty() => f,
+            _ => std::path::Path::new("."),
+        };
+        if !folder.is_dir() {
+            return Err(bad(format!(
+                "cannot write {}: the folder {} does not exist",
+                path.display(),
+                folder.display()
+            )));
+        }
     }
     let mut screen = (!o.json).then(Rows::stdout);
     let mut file = o.output.as_deref().map(Rows::file);
