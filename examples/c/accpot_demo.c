@@ -37,6 +37,7 @@ int main(int argc, char **argv) {
     /* Errors: a status, a message, and the handle stays usable. */
     accpot_free(NULL);
     EXPECT(accpot_init(NULL) == ACCPOT_INVALID_ARGUMENT);
+    EXPECT(accpot_warning_count(NULL) == 0 && accpot_last_warning(NULL)[0] == '\0');
     AccpotSim *bad = accpot_new();
     EXPECT(accpot_set_parameter(bad, "section.radius", -1.0) == ACCPOT_OK);
     EXPECT(accpot_init(bad) == ACCPOT_INVALID_PARAMETER);
@@ -68,8 +69,14 @@ int main(int argc, char **argv) {
     printf("%.17g,%.17g\n", out.time, out.force_total[1]);
     unsigned char *blob = NULL;
     size_t size = 0;
+    size_t warnings_seen = 0;
     for (int k = 0; k < steps; k++) {
         CHECK(sim, accpot_do_step(sim, h));
+        /* A step that leaves warnings still returns ACCPOT_OK: report the new ones. */
+        if (accpot_warning_count(sim) > warnings_seen) {
+            fprintf(stderr, "warning: %s\n", accpot_last_warning(sim));
+            warnings_seen = accpot_warning_count(sim);
+        }
         CHECK(sim, accpot_get_outputs(sim, &out));
         printf("%.17g,%.17g\n", out.time, out.force_total[1]);
         /* The struct layout agrees with the by-name getter. */
