@@ -23,7 +23,8 @@ USAGE:
       --sigma S1,S2,... or --sigma FROM:TO:N (N frequencies, both ends included) one run per
       frequency, the free surface and the ramp sized for each (unless --wave-frequency and
       --ramp-time fix them): a table row as each run ends, --json an array, --output a CSV
-      file of every coefficient, --plot a'_jj and b'_jj against the frequency.
+      file of the forced column (sigma, added_mass.DOF, damping.DOF, added_mass_nd.DOF,
+      damping_nd.DOF for each response DOF), --plot a'_jj and b'_jj against the frequency.
   accpot simulate SECTION MOTION [MESH] [BODY] [--duration S] [--step DT] [--output FILE.csv]
       Time series (motions, every force part, M*, wave probes) as CSV (stdout by default);
       columns named like the FMU's outputs (time, body.heave.position, force.heave.total, ...),
