@@ -15,11 +15,14 @@
 //! ```
 //!
 //! every term satisfying K phi + phi_y = 0 on y = 0; `phi_c - i phi_s` radiates outgoing waves.
-//! The complex coefficients make `dphi/dr = W cos theta` on r = a in the least-squares sense at
-//! collocation points on the quarter circle (heave is symmetric), and the force is the integral
-//! of the pressure `i sigma rho phi`. The series converges algebraically (the waterline corner):
-//! at the paper's case (a = 10 m, sigma = 1.6 rad/s) 32 multipoles give the added mass to 3e-6 and
-//! the damping to 5e-5 of the reference in `tests/data/paper-cases.json`.
+//! In sway (velocity U along +x) the wave term is the source's x-derivative, a horizontal wave
+//! dipole, and the multipoles are `(a/r)^(2m+1) sin (2m+1) theta + Ka/(2m) (a/r)^2m sin 2m theta`.
+//! The complex coefficients make `dphi/dr = W cos theta` (`U sin theta`) on r = a in the
+//! least-squares sense at collocation points on the quarter circle (the problems are symmetric
+//! and antisymmetric), and the force is the integral of the pressure `i sigma rho phi`. The
+//! series converges algebraically with the number of multipoles: at the paper's case (a = 10 m,
+//! sigma = 1.6 rad/s) 32 give a33 to 1.8e-6, b33 to 3.7e-5, a22 to 2.3e-5 and b22 to 2.2e-5 of the
+//! reference in `tests/data/paper-cases.json`.
 #![allow(dead_code)]
 
 use nalgebra::{Complex, DMatrix, DVector};
