@@ -419,12 +419,20 @@ const AUTO_STEP_UNBOUNDED: Real = 0.05;
 /// Fewer steps per period of the shortest wave the free surface is sized for are refused.
 const MIN_STEPS_PER_PERIOD: Real = 5.0;
 
+/// The stretches of `fs` a probe may stand on ([`Simulation::probe_spans`]).
+fn spans(fs: &FreeSurfaceGrid) -> Vec<(Real, Real)> {
+    let n = fs.len();
+    match n {
+        0 | 1 => Vec::new(),
+        _ if fs.gap => vec![(fs.y[0], fs.y[fs.split - 1]), (fs.y[fs.split], fs.y[n - 1])],
+        _ => vec![(fs.y[0], fs.y[n - 1])],
+    }
+}
+
 impl Simulation {
-    /// Validate the configuration, build the geometry and evaluate the outputs at t = 0.
-    pub fn new(config: Config) -> Result<Self> {
-        config.validate()?;
-        crate::resources::ensure_address_space()?;
-        let section = Section::from_config(&config)?;
+    /// The section, its panel plan, its wetted surface and the free-surface grid at rest.
+    fn at_rest(config: &Config) -> Result<(Section, PanelPlan, WettedSurface, FreeSurfaceGrid)> {
+        let section = Section::from_config(config)?;
         let fsurf = config.fluid.free_surface;
         let rest = Pose {
             origin: section.origin_at_rest,
@@ -440,19 +448,41 @@ impl Simulation {
         };
         let wetted0 = WettedSurface::build(&section, &rest, fsurf, &plan, config.mesh.body_panels)?;
         let fs = if fsurf {
-            Self::grid(&config, &section, &wetted0)?
+            Self::grid(config, &section, &wetted0)?
         } else {
             FreeSurfaceGrid::empty()
         };
+        Ok((section, plan, wetted0, fs))
+    }
+
+    /// Where the wave probes (`probe.<k>.y`) of `config` may stand: the stretches of its
+    /// free-surface grid at rest, from the node nearest the body to the outermost, left side
+    /// first (one stretch over a submerged section); none without a free surface. The grid is
+    /// sized for the waves of the motion, so the stretches move with the frequency.
+    pub fn probe_spans(config: &Config) -> Result<Vec<(Real, Real)>> {
+        config.validate()?;
+        Ok(spans(&Self::at_rest(config)?.3))
+    }
+
+    /// Validate the configuration, build the geometry and evaluate the outputs at t = 0.
+    pub fn new(config: Config) -> Result<Self> {
+        config.validate()?;
+        crate::resources::ensure_address_space()?;
+        let fsurf = config.fluid.free_surface;
+        let (section, plan, wetted0, fs) = Self::at_rest(&config)?;
         for (k, &y) in config.probes.iter().enumerate() {
             if fsurf && fs.interpolate(&vec![0.0; fs.len()], y).is_none() {
+                let within = spans(&fs)
+                    .iter()
+                    .map(|(a, b)| format!("{a:.3} to {b:.3}"))
+                    .collect::<Vec<_>>()
+                    .join(" or ");
                 return Err(Error::parameter(
                     &format!("probe.{}.y", k + 1),
                     y,
                     &format!(
-                        "the probe must lie on the free-surface grid outside the body: y in [{:.3}, {:.3}] outside the waterline",
-                        fs.y[0],
-                        fs.y[fs.len() - 1]
+                        "the probe must lie on the free-surface grid, which for this section and frequency holds y from {within} m (the node nearest the body to the outermost): move it there (`--probe {}=Y` on the command line)",
+                        k + 1
                     ),
                 ));
             }

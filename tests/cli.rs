@@ -271,6 +271,56 @@ fn bad_options_fail_with_a_message() {
     }
 }
 
+/// A model-scale box (B = 0.4 m) at 6 rad/s: the default probes (out to 120 m) lie beyond its
+/// free surface (81 m). `coefficients`, which reports no probe, moves them onto it and gives
+/// the same coefficients as with probes placed by hand; `simulate`, whose columns they are,
+/// refuses and says where they may stand and how to move them.
+#[test]
+fn default_probes_off_a_small_sections_free_surface() {
+    let case = "--section box --beam 0.4 --draft 0.2 --dof heave --amplitude 0.005 --sigma 6";
+    let run = |cmd: &str, extra: &str| {
+        let args: Vec<&str> = [cmd]
+            .into_iter()
+            .chain(case.split(' '))
+            .chain(extra.split(' ').filter(|a| !a.is_empty()))
+            .collect();
+        accpot(&args)
+    };
+    let (code, moved, err) = run("coefficients", "--periods 5 --json");
+    assert_eq!(code, 0, "{err}");
+    let (code, placed, err) = run("coefficients", "--periods 5 --json --probe 3=1 --probe 4=2");
+    assert_eq!(code, 0, "{err}");
+    let (moved, placed): (serde_json::Value, serde_json::Value) = (
+        serde_json::from_str(moved.trim()).unwrap(),
+        serde_json::from_str(placed.trim()).unwrap(),
+    );
+    for key in COEFFICIENT_KEYS {
+        assert_eq!(moved[key], placed[key], "{key}");
+    }
+    let (code, _, err) = run("simulate", "--duration 0.5");
+    assert_eq!(code, 2);
+    assert!(
+        err.contains("parameter `probe.4.y` = 120 is invalid"),
+        "{err}"
+    );
+    assert!(
+        err.contains("holds y from -81.417 to -0.202 or 0.202 to 81.417 m"),
+        "{err}"
+    );
+    assert!(err.contains("`--probe 4=Y` on the command line"), "{err}");
+    let (code, out, err) = run("simulate", "--duration 0.5 --probe 3=1 --probe 4=2");
+    assert_eq!(code, 0, "{err}");
+    assert!(out.starts_with("time,"), "{out}");
+    for bad in ["5=2", "0=2", "1=x", "1=inf", "2"] {
+        let (code, _, err) = run("simulate", &format!("--probe {bad}"));
+        assert_eq!(code, 2, "{bad}");
+        assert!(
+            err.contains(&format!("option --probe: `{bad}` is not K=Y")),
+            "{err}"
+        );
+    }
+}
+
 /// `coefficients --sigma S1,S2,...`: one forced run per frequency, each the same to every digit
 /// as the single run at that frequency, in the table, the JSON array, the CSV file and the plot.
 #[test]

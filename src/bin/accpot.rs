@@ -2,7 +2,7 @@
 //! benchmarks, without writing code. `accpot help` lists the options.
 
 use accpot::analysis::{Coefficients, forced_coefficients};
-use accpot::config::{Config, Dof, Formulation, MotionMode, SectionShape, Waterline};
+use accpot::config::{Config, Dof, Formulation, MotionMode, PROBES, SectionShape, Waterline};
 use accpot::record::MotionRecord;
 use accpot::report::{csv_columns, csv_line, csv_values, json_array, json_number, json_string};
 use accpot::{Error, ErrorKind, Result, Simulation};
@@ -51,6 +51,9 @@ MESH:     [--body-panels N] [--fs-nodes-per-wavelength N] [--fs-wavelengths L]
           the free surface is sized for; default the fastest harmonic motion, else the
           estimated heave natural frequency)
           [--formulation bandyk|wu|kang|tanizawa|cointe|backward-difference]
+          [--probe K=Y] (wave probe K = 1..4 at y = Y m, its elevation simulate's column
+          wave.K.elevation; defaults 15, 30, 60, 120 m; coefficients moves a default probe
+          that is off the free surface sized for its frequency onto it, as it reports none)
 
 Units are SI; forces are per unit length; conventions in docs/conventions.md.
 ";
@@ -70,6 +73,8 @@ struct Options {
     /// `--sigma`'s values: one, or the frequencies of a sweep (`coefficients`).
     sigmas: Vec<f64>,
     plot: Option<PathBuf>,
+    /// Probes given by `--probe`.
+    probes_given: [bool; PROBES],
 }
 
 /// Frequencies a sweep may hold.
@@ -165,6 +170,7 @@ fn parse(args: &[String]) -> Result<Options> {
         motion_file: None,
         sigmas: Vec::new(),
         plot: None,
+        probes_given: [false; PROBES],
     };
     // Start from no motion; --dof and --motion add harmonic motions.
     for m in o.config.motion.iter_mut() {
@@ -303,6 +309,20 @@ fn parse(args: &[String]) -> Result<Options> {
                     _ => o.external[d.index()] = x,
                 }
             }
+            "--probe" => {
+                let v = it.next().ok_or_else(|| bad("option --probe needs K=Y"))?;
+                let (k, y) = v
+                    .split_once('=')
+                    .and_then(|(k, y)| Some((k.parse::<usize>().ok()?, y.parse::<f64>().ok()?)))
+                    .filter(|&(k, y)| (1..=PROBES).contains(&k) && y.is_finite())
+                    .ok_or_else(|| {
+                        bad(format!(
+                            "option --probe: `{v}` is not K=Y with K from 1 to {PROBES} and Y finite, e.g. 2=45"
+                        ))
+                    })?;
+                c.probes[k - 1] = y;
+                o.probes_given[k - 1] = true;
+            }
             "--mass" => c.body.mass = number(a, it.next())?,
             "--inertia" => c.body.inertia = number(a, it.next())?,
             "--cog-y" => c.body.cog_y = number(a, it.next())?,
@@ -390,7 +410,12 @@ fn coefficients(o: &Options) -> Result<String> {
         return sweep(o, dof);
     }
     let t = std::time::Instant::now();
-    let c = forced_coefficients(&o.config, dof, o.periods, o.steps_per_period)?;
+    let c = forced_coefficients(
+        &probes_placed(o, o.config.clone())?,
+        dof,
+        o.periods,
+        o.steps_per_period,
+    )?;
     let wall = t.elapsed().as_secs_f64();
     if o.json {
         return Ok(coefficients_json(&c, o, wall) + "\n");
@@ -419,6 +444,30 @@ fn coefficients(o: &Options) -> Result<String> {
     Ok(s)
 }
 
+/// `config` with each probe not given by `--probe` that lies off its free-surface grid (the
+/// defaults far out for a small section or short waves) moved to the nearest point of the
+/// grid: `coefficients` reports no probe, and a run is not refused for one the user never set.
+/// Checks the configuration.
+fn probes_placed(o: &Options, mut config: Config) -> Result<Config> {
+    let spans = Simulation::probe_spans(&config)?;
+    if spans.is_empty() {
+        return Ok(config);
+    }
+    for (k, y) in config.probes.iter_mut().enumerate() {
+        if o.probes_given[k] || spans.iter().any(|&(a, b)| (a..=b).contains(y)) {
+            continue;
+        }
+        let nearest = |(a, b): (f64, f64)| y.clamp(a, b);
+        let distance = |p: f64| (p - *y).abs();
+        *y = spans
+            .iter()
+            .map(|&s| nearest(s))
+            .min_by(|p, q| distance(*p).total_cmp(&distance(*q)))
+            .unwrap_or(*y);
+    }
+    Ok(config)
+}
+
 /// The columns of a sweep's CSV file.
 fn sweep_columns() -> String {
     let mut cols = vec!["sigma".to_string()];
@@ -443,11 +492,11 @@ fn sweep(o: &Options, dof: Dof) -> Result<String> {
     let config_at = |sigma: f64| {
         let mut c = o.config.clone();
         c.motion[j].frequency = sigma;
-        c
+        probes_placed(o, c)
     };
     // Every frequency, and the folders of the files, checked before the first run.
     for &sigma in &o.sigmas {
-        config_at(sigma).validate()?;
+        config_at(sigma)?;
     }
     for path in o.output.iter().chain(&o.plot) {
         let folder = match path.parent() {
@@ -468,7 +517,7 @@ fn sweep(o: &Options, dof: Dof) -> Result<String> {
     let mut objects = Vec::new();
     for &sigma in &o.sigmas {
         let t = std::time::Instant::now();
-        let c = forced_coefficients(&config_at(sigma), dof, o.periods, o.steps_per_period)
+        let c = forced_coefficients(&config_at(sigma)?, dof, o.periods, o.steps_per_period)
             .map_err(|e| {
                 if let Some(f) = file.as_mut() {
                     let _ = f.flush();
