@@ -495,9 +495,11 @@ fn sweep(o: &Options, dof: Dof) -> Result<String> {
         probes_placed(o, c)
     };
     // Every frequency, and the folders of the files, checked before the first run.
-    for &sigma in &o.sigmas {
-        config_at(sigma)?;
-    }
+    let configs = o
+        .sigmas
+        .iter()
+        .map(|&sigma| config_at(sigma))
+        .collect::<Result<Vec<Config>>>()?;
     for path in o.output.iter().chain(&o.plot) {
         let folder = match path.parent() {
             Some(f) if !f.as_os_str().is_empty() => f,
@@ -512,26 +514,21 @@ fn sweep(o: &Options, dof: Dof) -> Result<String> {
         }
     }
     let mut screen = (!o.json).then(Rows::stdout);
-    let mut file = o.output.as_deref().map(Rows::file);
+    let mut file = o
+        .output
+        .as_deref()
+        .map(|p| Rows::file(p).keyed(("frequencies up to", "rad/s")));
     let mut done: Vec<Coefficients> = Vec::new();
     let mut objects = Vec::new();
-    for &sigma in &o.sigmas {
+    for (&sigma, config) in o.sigmas.iter().zip(&configs) {
         let t = std::time::Instant::now();
-        let c = forced_coefficients(&config_at(sigma)?, dof, o.periods, o.steps_per_period)
-            .map_err(|e| {
-                if let Some(f) = file.as_mut() {
-                    let _ = f.flush();
-                }
-                let held = match (&o.output, done.last()) {
-                    (Some(p), Some(c)) => format!(
-                        " ({} holds the frequencies up to {} rad/s)",
-                        p.display(),
-                        c.sigma
-                    ),
-                    _ => String::new(),
-                };
-                Error::new(e.kind(), format!("at sigma = {sigma} rad/s: {e}{held}"))
-            })?;
+        let c = forced_coefficients(config, dof, o.periods, o.steps_per_period).map_err(|e| {
+            let e = Error::new(e.kind(), format!("at sigma = {sigma} rad/s: {e}"));
+            match file.as_mut() {
+                Some(f) => f.failed(e),
+                None => e,
+            }
+        })?;
         let wall = t.elapsed().as_secs_f64();
         if let Some(r) = screen.as_mut() {
             let mut text = String::new();
@@ -570,7 +567,7 @@ fn sweep(o: &Options, dof: Dof) -> Result<String> {
             for part in [&c.added_mass, &c.damping, &c.added_mass_nd, &c.damping_nd] {
                 v.extend_from_slice(&part[..]);
             }
-            f.line(&csv_line(&v))?;
+            f.values(&v)?;
         }
         if o.json {
             objects.push(coefficients_json(&c, o, wall));
@@ -627,14 +624,19 @@ fn sweep(o: &Options, dof: Dof) -> Result<String> {
     Ok(out)
 }
 
-/// Where `simulate` writes its rows, and what it has written.
+/// What simulate's rows are up to: the time.
+const TIME_KEY: (&str, &str) = ("rows up to t =", "s");
+
+/// Where `simulate` and a sweep write their rows, and what they have written.
 struct Rows<'a> {
     /// stdout, or `--output`'s file once the first line is written (so that a run refused
     /// before it starts leaves an existing file as it was).
     out: Option<Box<dyn Write + 'a>>,
     /// `--output`'s file; `None` for stdout.
     file: Option<&'a std::path::Path>,
-    /// The time of the last row written.
+    /// What the first value of a row is, for [`Rows::failed`]: its words and its unit.
+    key: (&'static str, &'static str),
+    /// The first value of the last row written.
     last: Option<f64>,
 }
 
@@ -643,6 +645,7 @@ impl<'a> Rows<'a> {
         Rows {
             out: Some(Box::new(std::io::BufWriter::new(std::io::stdout().lock()))),
             file: None,
+            key: TIME_KEY,
             last: None,
         }
     }
@@ -651,6 +654,7 @@ impl<'a> Rows<'a> {
         Rows {
             out: None,
             file: Some(path),
+            key: TIME_KEY,
             last: None,
         }
     }
@@ -692,22 +696,38 @@ impl<'a> Rows<'a> {
         self.check(r).map(|_| ())
     }
 
+    /// Rows whose first value is `key` (words, unit), e.g. ("frequencies up to", "rad/s").
+    fn keyed(mut self, key: (&'static str, &'static str)) -> Self {
+        self.key = key;
+        self
+    }
+
+    /// A CSV row of `values`.
+    fn values(&mut self, values: &[f64]) -> Result<bool> {
+        let go_on = self.line(&csv_line(values))?;
+        self.last = values.first().copied();
+        Ok(go_on)
+    }
+
     /// The row of `o`, its time shifted by `t0`.
     fn row(&mut self, o: &accpot::sim::Outputs, t0: f64) -> Result<bool> {
         let mut v = csv_values(o);
         v[0] += t0;
-        let go_on = self.line(&csv_line(&v))?;
-        self.last = Some(v[0]);
-        Ok(go_on)
+        self.values(&v)
     }
 
     /// An error of the run, with what the output holds.
     fn failed(&mut self, e: Error) -> Error {
         let _ = self.flush();
         match (self.file, self.last) {
-            (Some(p), Some(t)) => Error::new(
+            (Some(p), Some(v)) => Error::new(
                 e.kind(),
-                format!("{e} ({} holds the rows up to t = {t} s)", p.display()),
+                format!(
+                    "{e} ({} holds the {} {v} {})",
+                    p.display(),
+                    self.key.0,
+                    self.key.1
+                ),
             ),
             _ => e,
         }
