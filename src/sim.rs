@@ -481,8 +481,7 @@ impl Simulation {
                     &format!("probe.{}.y", k + 1),
                     y,
                     &format!(
-                        "the probe must lie on the free-surface grid, which for this section and frequency holds y from {within} m (the node nearest the body to the outermost): move it there (`--probe {}=Y` on the command line)",
-                        k + 1
+                        "the probe must lie on the free-surface grid, which for this section and frequency holds y from {within} m (the node nearest the body to the outermost): move it there"
                     ),
                 ));
             }

@@ -877,22 +877,35 @@ fn run(args: &[String]) -> Result<String> {
                     "{cmd}: --motion-file is an option of simulate (the coefficients come from forced harmonic motions)"
                 )));
             }
-            match cmd {
+            let result = match cmd {
                 "coefficients" => coefficients(&o),
                 "demo" => demo(&o),
                 _ => match &o.output {
-                    Some(p) => {
-                        simulate(&o, &mut Rows::file(p))?;
-                        Ok(format!("wrote {}\n", p.display()))
-                    }
-                    None => {
-                        simulate(&o, &mut Rows::stdout())?;
-                        Ok(String::new())
-                    }
+                    Some(p) => simulate(&o, &mut Rows::file(p))
+                        .map(|()| format!("wrote {}\n", p.display())),
+                    None => simulate(&o, &mut Rows::stdout()).map(|()| String::new()),
                 },
-            }
+            };
+            result.map_err(with_probe_option)
         }
         other => Err(bad(format!("unknown command `{other}`; try `accpot help`"))),
+    }
+}
+
+/// A refused wave probe's error with the option that moves it (the library names the
+/// parameter, `probe.K.y`; here it is `--probe K=Y`).
+fn with_probe_option(e: Error) -> Error {
+    let text = e.to_string();
+    let k = text
+        .split_once("parameter `probe.")
+        .and_then(|(_, rest)| rest.split_once(".y`"))
+        .map(|(k, _)| k.to_string());
+    match k {
+        Some(k) => Error::new(
+            e.kind(),
+            format!("{text} (`--probe {k}=Y` on the command line)"),
+        ),
+        None => e,
     }
 }
 
