@@ -1,0 +1,216 @@
+//! The forced sway, heave and roll of the box (B = 20 m, T = 10 m) over a range of frequencies
+//! against Frank's close-fit source method (`tests/support/frank.rs`), itself checked against
+//! Ursell's solution for the semicircle and the independent reference of the paper's case
+//! (`tests/data/paper-cases.json`, sigma = 1.6 rad/s): corners and roll, which the semicircle's
+//! check over frequency (`tests/frequency_range.rs`) does not reach.
+#![allow(clippy::needless_range_loop)]
+
+#[path = "support/frank.rs"]
+mod frank;
+#[path = "support/ursell.rs"]
+mod ursell;
+
+use accpot::analysis::forced_coefficients;
+use accpot::demo::reference;
+use accpot::{Config, Dof, MotionMode, SectionShape};
+
+const G: f64 = 9.81;
+const RHO: f64 = 1025.0;
+const BEAM: f64 = 20.0;
+const DRAFT: f64 = 10.0;
+
+type Table = ([[f64; 3]; 3], [[f64; 3]; 3]);
+
+/// Aitken's extrapolation of three meshes, each twice as fine as the last: the limit of a
+/// sequence converging monotonically at an unknown order; where the differences do not shrink
+/// with one sign by at least 0.7 (two error terms of different orders competing, or an order
+/// below one half, where the extrapolation would be a guess), the finest mesh.
+fn aitken(tables: [&Table; 3]) -> Table {
+    let mut out = *tables[2];
+    let limit = |c: f64, m: f64, f: f64| {
+        let (d1, d2) = (m - c, f - m);
+        if d1 * d2 > 0.0 && d2.abs() < 0.7 * d1.abs() {
+            f + d2 * d2 / (d1 - d2)
+        } else {
+            f
+        }
+    };
+    for i in 0..3 {
+        for j in 0..3 {
+            out.0[i][j] = limit(tables[0].0[i][j], tables[1].0[i][j], tables[2].0[i][j]);
+            out.1[i][j] = limit(tables[0].1[i][j], tables[1].1[i][j], tables[2].1[i][j]);
+        }
+    }
+    out
+}
+
+/// Frank's coefficients of the box at `sigma`, extrapolated from 4 n, 8 n and 16 n panels.
+fn frank_box(sigma: f64, n: usize) -> Table {
+    let t: Vec<Table> = [n, 2 * n, 4 * n]
+        .iter()
+        .map(|&m| frank::coefficients(&frank::Contour::rectangle(BEAM, DRAFT, m), sigma, G))
+        .collect();
+    aitken([&t[0], &t[1], &t[2]])
+}
+
+/// The Green function's free-surface condition, and Frank's method against Ursell (the
+/// semicircle at two frequencies, 128 to 512 panels) and against the reference (the box at the
+/// paper's frequency, 128 to 512 panels, between its first two irregular frequencies): the
+/// semicircle within 3e-4 (observed at most 2.2e-4, b33 at 1.6 rad/s, whose 512-panel value is
+/// 3.5e-3 off), the box within 2e-4 of every non-zero coefficient (observed at most 1.3e-4).
+#[test]
+fn frank_matches_ursell_and_the_reference() {
+    for (p, q) in [([3.0, 0.0], [0.5, -2.0]), ([-7.0, 0.0], [1.0, -0.3])] {
+        let k = 0.26;
+        let h = 1e-5;
+        let g = |z: f64| frank::green([p[0], z], q, k);
+        let gz = (g(0.0) * 3.0 - g(-h) * 4.0 + g(-2.0 * h)) / (2.0 * h);
+        let residual = (gz - g(0.0) * k).norm() / (k * g(0.0).norm());
+        println!("G_z - K G on z = 0 at {p:?} from {q:?}: {residual:.1e} of K G");
+        assert!(residual < 1e-7, "{residual}");
+    }
+    for sigma in [0.8, 1.6] {
+        let t: Vec<Table> = [128, 256, 512]
+            .iter()
+            .map(|&n| frank::coefficients(&frank::Contour::semicircle(10.0, n), sigma, G))
+            .collect();
+        let f = aitken([&t[0], &t[1], &t[2]]);
+        for (i, (a_u, b_u)) in [
+            (0, ursell::sway(10.0, sigma, G, 32)),
+            (1, ursell::heave(10.0, sigma, G, 32)),
+        ] {
+            let (ea, eb) = (f.0[i][i] / a_u - 1.0, f.1[i][i] / b_u - 1.0);
+            println!(
+                "semicircle sigma {sigma} {i}{i}: a {:.5} (Ursell {a_u:.5}, {ea:+.2e}), b {:.5} (Ursell {b_u:.5}, {eb:+.2e}); 512 panels {:+.2e}, {:+.2e}",
+                f.0[i][i],
+                f.1[i][i],
+                t[2].0[i][i] / a_u - 1.0,
+                t[2].1[i][i] / b_u - 1.0
+            );
+            assert!(ea.abs() < 3e-4 && eb.abs() < 3e-4, "{ea} {eb}");
+        }
+    }
+    let f = frank_box(1.6, 32);
+    for (i, j) in [(0, 0), (1, 1), (2, 2), (0, 2), (2, 0)] {
+        let (a_ref, b_ref) = reference("box", i, j).unwrap();
+        let (ea, eb) = (f.0[i][j] / a_ref - 1.0, f.1[i][j] / b_ref - 1.0);
+        println!(
+            "box sigma 1.6 {i}{j}: a {:.5} (reference {a_ref:.5}, {ea:+.2e}), b {:.5} (reference {b_ref:.5}, {eb:+.2e})",
+            f.0[i][j], f.1[i][j]
+        );
+        assert!(ea.abs() < 2e-4 && eb.abs() < 2e-4, "{i}{j}: {ea} {eb}");
+    }
+}
+
+/// The time-domain column of `dof` forced at `sigma` (0.1 m or 1 degree, 50 steps a period, 7
+/// periods) with `body_panels` on the contour (None: the default).
+fn time_domain(dof: Dof, sigma: f64, body_panels: Option<usize>) -> Table {
+    let mut c = Config::default();
+    c.section.shape = SectionShape::Box;
+    if let Some(n) = body_panels {
+        c.mesh.body_panels = n;
+    }
+    for m in c.motion.iter_mut() {
+        m.mode = MotionMode::Fixed;
+        m.amplitude = 0.0;
+    }
+    let j = dof.index();
+    let m = &mut c.motion[j];
+    m.mode = MotionMode::Harmonic;
+    m.frequency = sigma;
+    m.amplitude = if dof == Dof::Roll {
+        1f64.to_radians()
+    } else {
+        0.1
+    };
+    let r = forced_coefficients(&c, dof, 7, 50).unwrap();
+    let mut out = ([[0.0; 3]; 3], [[0.0; 3]; 3]);
+    for i in 0..3 {
+        out.0[i][j] = r.added_mass[i] / RHO;
+        out.1[i][j] = r.damping[i] / RHO;
+    }
+    out
+}
+
+/// The entries of column `j` that are not zero by symmetry: sway and roll couple, heave alone.
+fn coupled(j: usize) -> &'static [usize] {
+    match j {
+        1 => &[1],
+        _ => &[0, 2],
+    }
+}
+
+/// Every coefficient not zero by symmetry within 1% of Frank's at sigma = 0.5, 0.8 and 1.1 rad/s
+/// (K B / 2 = 0.25 to 1.23, below the box's first irregular frequency, 1.30 rad/s) at the
+/// default mesh (observed at most 0.80%: a22 at 1.1 rad/s, where it is small; roll's damping
+/// -0.4% at 0.5 rad/s, the body mesh's, see the next test).
+#[test]
+fn box_over_a_range_of_frequencies_matches_frank() {
+    let mut worst: f64 = 0.0;
+    for sigma in [0.5, 0.8, 1.1] {
+        let f = frank_box(sigma, 24);
+        for dof in [Dof::Sway, Dof::Heave, Dof::Roll] {
+            let j = dof.index();
+            let td = time_domain(dof, sigma, None);
+            for &i in coupled(j) {
+                let (ea, eb) = (td.0[i][j] / f.0[i][j] - 1.0, td.1[i][j] / f.1[i][j] - 1.0);
+                println!(
+                    "sigma {sigma} {}{}: a {:.4} (Frank {:.4}, {:+.3}%), b {:.4} (Frank {:.4}, {:+.3}%)",
+                    i + 2,
+                    j + 2,
+                    td.0[i][j],
+                    f.0[i][j],
+                    100.0 * ea,
+                    td.1[i][j],
+                    f.1[i][j],
+                    100.0 * eb
+                );
+                assert!(
+                    ea.abs() < 1e-2,
+                    "sigma {sigma}: a{}{} off by {ea:+.3e}",
+                    i + 2,
+                    j + 2
+                );
+                assert!(
+                    eb.abs() < 1e-2,
+                    "sigma {sigma}: b{}{} off by {eb:+.3e}",
+                    i + 2,
+                    j + 2
+                );
+                worst = worst.max(ea.abs()).max(eb.abs());
+            }
+        }
+    }
+    println!("largest relative difference {:.3}%", 100.0 * worst);
+}
+
+/// The roll column's damping at 0.5 rad/s converges to Frank's with the body mesh: its error
+/// falls by more than half with each doubling of the panels from the default 150 (observed
+/// -0.375%, -0.14%, +0.004% for b44; -0.40%, -0.17%, -0.015% for b24).
+#[test]
+fn box_roll_damping_converges_to_frank_with_the_body_mesh() {
+    let sigma = 0.5;
+    let f = frank_box(sigma, 24);
+    let mut last = [f64::INFINITY; 2];
+    for n in [150, 300, 600] {
+        let td = time_domain(Dof::Roll, sigma, Some(n));
+        let e = [td.1[2][2] / f.1[2][2] - 1.0, td.1[0][2] / f.1[0][2] - 1.0];
+        println!(
+            "{n} body panels: b44 {:.4} ({:+.3}%), b24 {:.4} ({:+.3}%) against Frank {:.4}, {:.4}",
+            td.1[2][2],
+            100.0 * e[0],
+            td.1[0][2],
+            100.0 * e[1],
+            f.1[2][2],
+            f.1[0][2]
+        );
+        for k in 0..2 {
+            assert!(
+                e[k].abs() < 0.5 * last[k],
+                "{n} panels: {e:?} after {last:?}"
+            );
+        }
+        last = [e[0].abs(), e[1].abs()];
+    }
+    assert!(last[0] < 5e-4 && last[1] < 5e-4, "{last:?}");
+}

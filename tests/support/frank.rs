@@ -1,0 +1,310 @@
+//! Frank's close-fit source method (W. Frank, "Oscillation of cylinders in or below the free
+//! surface of deep fluids", NSRDC report 2375, 1967) for the added mass and damping of a
+//! surface-piercing section of any shape in sway, heave and roll: an independent
+//! frequency-domain reference for the time-domain solver beyond the semicircle, where corners
+//! and roll enter.
+//!
+//! Axes as in docs/conventions.md: y horizontal, z up, fluid z < 0, roll about (y, z) = (0, 0)
+//! positive turning +y towards +z. Time factor e^{-i sigma t}; K = sigma^2 / g. Constant source
+//! strengths on the straight panels of the wetted contour, collocated at their midpoints, with the
+//! free-surface Green function of deep water,
+//!
+//! ```text
+//! G = ln r1 - ln r2 + 2 pi e^{KZ} sin K|Y| - 2 Re[e^w E1(w)] - 2 pi i e^{KZ} cos KY,
+//! Y = y - y', Z = z + z' (<= 0), w = K (Z - i|Y|),
+//! ```
+//!
+//! (r1 the distance to the source, r2 to its image above z = 0), which satisfies
+//! `G_z = K G` on z = 0 and radiates outgoing waves. Near the source's image on the waterline
+//! `G = ln r1 + ln r2 + R` with R continuous: the two logarithms are integrated over a panel in
+//! closed form, R by a composite Gauss rule. The method fails near the irregular frequencies of
+//! the section (the eigenfrequencies of the interior Dirichlet problem with the waterplane as
+//! lid: for a B x T box near sqrt(g (n pi / B) coth(n pi T / B)), 1.30 rad/s first for B = 20 m,
+//! T = 10 m; for the half-immersed circle of radius a near K a = 2.9); below the first it
+//! converges with the panel count as any constant-strength panel method (first order near the
+//! corners), which Richardson extrapolation of two meshes lifts.
+#![allow(dead_code)]
+
+use nalgebra::{Complex, DMatrix, DVector};
+use std::f64::consts::PI;
+
+type C = Complex<f64>;
+
+/// Euler's constant.
+const EULER_GAMMA: f64 = 0.577_215_664_901_532_9;
+
+/// E1(z) by its power series (principal branch; a negative zero imaginary part is the lower
+/// side of the cut), accurate for |z| up to about 15.
+fn e1(z: C) -> C {
+    let mut sum = C::new(0.0, 0.0);
+    let mut term = C::new(1.0, 0.0);
+    for n in 1..300 {
+        term = -term * z / n as f64;
+        let add = term / n as f64;
+        sum += add;
+        if add.norm() < 1e-18 * sum.norm().max(1.0) {
+            break;
+        }
+    }
+    -EULER_GAMMA - z.ln() - sum
+}
+
+/// The regular part R = G - ln r1 - ln r2 at the field point `p` of the source at `q`, and its
+/// gradient (d/dy, d/dz) with respect to the field point.
+fn regular(p: [f64; 2], q: [f64; 2], k: f64) -> (C, [C; 2]) {
+    let y = p[0] - q[0];
+    let z = p[1] + q[1];
+    let ay = y.abs();
+    let s = if y.is_sign_negative() { -1.0 } else { 1.0 };
+    // -0.0 for Y = 0: the lower side of E1's cut, the limit of |Y| -> 0+.
+    let w = C::new(k * z, -(k * ay));
+    let f = w.exp() * e1(w);
+    let e = (k * z).exp();
+    let (sy, cy) = (k * ay).sin_cos();
+    let r2sq = y * y + z * z;
+    let value = C::new(
+        -r2sq.ln() + 2.0 * PI * e * sy - 2.0 * f.re,
+        -2.0 * PI * e * cy,
+    );
+    let dz = C::new(
+        -2.0 * k * f.re + 2.0 * PI * k * e * sy,
+        -2.0 * PI * k * e * cy,
+    );
+    let dy = C::new(
+        -2.0 * k * s * f.im + 2.0 * PI * k * s * e * cy,
+        2.0 * PI * k * s * e * sy,
+    );
+    (value, [dy, dz])
+}
+
+/// The Green function itself (for the checks of its properties).
+pub fn green(p: [f64; 2], q: [f64; 2], k: f64) -> C {
+    let r1 = ((p[0] - q[0]).powi(2) + (p[1] - q[1]).powi(2)).sqrt();
+    let r2 = ((p[0] - q[0]).powi(2) + (p[1] + q[1]).powi(2)).sqrt();
+    regular(p, q, k).0 + C::new(r1.ln() + r2.ln(), 0.0)
+}
+
+/// `integral of ln |p - x| ds` over the straight segment a -> b, and its gradient in p; `on`
+/// when p is the segment's own midpoint (the normal derivative there is the principal value, 0).
+fn log_segment(p: [f64; 2], a: [f64; 2], b: [f64; 2], on: bool) -> (f64, [f64; 2]) {
+    let (dx, dz) = (b[0] - a[0], b[1] - a[1]);
+    let len = dx.hypot(dz);
+    let t = [dx / len, dz / len];
+    let m = [-t[1], t[0]];
+    let (px, pz) = (p[0] - a[0], p[1] - a[1]);
+    let xi = px * t[0] + pz * t[1];
+    let eta = if on { 0.0 } else { px * m[0] + pz * m[1] };
+    let prim = |u: f64| {
+        let r2 = u * u + eta * eta;
+        let log = if r2 > 0.0 { 0.5 * u * r2.ln() } else { 0.0 };
+        log - u
+            + if eta != 0.0 {
+                eta * (u / eta).atan()
+            } else {
+                0.0
+            }
+    };
+    let value = prim(xi) - prim(xi - len);
+    let ra = (xi * xi + eta * eta).sqrt();
+    let rb = ((xi - len).powi(2) + eta * eta).sqrt();
+    let d_xi = (ra / rb).ln();
+    let d_eta = if eta != 0.0 {
+        (xi / eta).atan() - ((xi - len) / eta).atan()
+    } else {
+        0.0
+    };
+    (
+        value,
+        [t[0] * d_xi + m[0] * d_eta, t[1] * d_xi + m[1] * d_eta],
+    )
+}
+
+/// The Gauss-Legendre rule of `n` points on [-1, 1] (Newton on the Legendre polynomial).
+fn gauss(n: usize) -> (Vec<f64>, Vec<f64>) {
+    let mut x = vec![0.0; n];
+    let mut w = vec![0.0; n];
+    for i in 0..n {
+        let mut r = (PI * (i as f64 + 0.75) / (n as f64 + 0.5)).cos();
+        for _ in 0..100 {
+            let (mut p0, mut p1) = (1.0, r);
+            for k in 2..=n {
+                let p2 = ((2 * k - 1) as f64 * r * p1 - (k - 1) as f64 * p0) / k as f64;
+                p0 = p1;
+                p1 = p2;
+            }
+            let dp = n as f64 * (r * p1 - p0) / (r * r - 1.0);
+            let step = p1 / dp;
+            r -= step;
+            if step.abs() < 1e-16 {
+                let dp = {
+                    let (mut p0, mut p1) = (1.0, r);
+                    for k in 2..=n {
+                        let p2 = ((2 * k - 1) as f64 * r * p1 - (k - 1) as f64 * p0) / k as f64;
+                        p0 = p1;
+                        p1 = p2;
+                    }
+                    n as f64 * (r * p1 - p0) / (r * r - 1.0)
+                };
+                x[i] = r;
+                w[i] = 2.0 / ((1.0 - r * r) * dp * dp);
+                break;
+            }
+        }
+    }
+    (x, w)
+}
+
+/// A wetted contour: its vertices from the right waterline (z = 0) through the fluid to the
+/// left one, so that the normal (-t_z, t_y) of each panel points into the fluid.
+pub struct Contour {
+    pub points: Vec<[f64; 2]>,
+}
+
+impl Contour {
+    /// The B x T box, `per_side` panels on each side and `2 per_side` on the bottom, clustered
+    /// towards the corners by a cosine spacing.
+    pub fn rectangle(beam: f64, draft: f64, per_side: usize) -> Self {
+        let h = 0.5 * beam;
+        let cos = |n: usize, i: usize| 0.5 * (1.0 - (PI * i as f64 / n as f64).cos());
+        let mut points = vec![];
+        for i in 0..per_side {
+            points.push([h, -draft * cos(per_side, i)]);
+        }
+        for i in 0..2 * per_side {
+            points.push([h - beam * cos(2 * per_side, i), -draft]);
+        }
+        for i in 0..=per_side {
+            points.push([-h, -draft * (1.0 - cos(per_side, i))]);
+        }
+        Contour { points }
+    }
+
+    /// The half-immersed circle of radius `a` in `n` panels, its vertices on the circle.
+    pub fn semicircle(a: f64, n: usize) -> Self {
+        let points = (0..=n)
+            .map(|i| {
+                let t = PI * i as f64 / n as f64;
+                [a * t.cos(), -a * t.sin()]
+            })
+            .collect();
+        Contour { points }
+    }
+}
+
+/// Added mass and damping over rho, `a[i][j]` and `b[i][j]` (sway, heave, roll; m^2, m^3 and m^4
+/// per unit length, and per second for the damping), of the section `contour` at `sigma` under
+/// gravity `g`.
+pub fn coefficients(contour: &Contour, sigma: f64, g: f64) -> ([[f64; 3]; 3], [[f64; 3]; 3]) {
+    let k = sigma * sigma / g;
+    let pts = &contour.points;
+    let n = pts.len() - 1;
+    let mid: Vec<[f64; 2]> = (0..n)
+        .map(|i| {
+            [
+                0.5 * (pts[i][0] + pts[i + 1][0]),
+                0.5 * (pts[i][1] + pts[i + 1][1]),
+            ]
+        })
+        .collect();
+    let len: Vec<f64> = (0..n)
+        .map(|i| (pts[i + 1][0] - pts[i][0]).hypot(pts[i + 1][1] - pts[i][1]))
+        .collect();
+    let normal: Vec<[f64; 2]> = (0..n)
+        .map(|i| {
+            let t = [
+                (pts[i + 1][0] - pts[i][0]) / len[i],
+                (pts[i + 1][1] - pts[i][1]) / len[i],
+            ];
+            [-t[1], t[0]]
+        })
+        .collect();
+    // Generalised normals: sway n_y, heave n_z, roll y n_z - z n_y.
+    let modes: Vec<[f64; 3]> = (0..n)
+        .map(|i| {
+            let (m, p) = (normal[i], mid[i]);
+            [m[0], m[1], p[0] * m[1] - p[1] * m[0]]
+        })
+        .collect();
+    // R by a composite Gauss rule: four pieces of eight points where the field point is within
+    // four panel lengths of the source's image (R varies like w ln w there), else four points.
+    let (gx, gw) = gauss(8);
+    let (fx, fw) = gauss(4);
+    let rule = |a: [f64; 2], b: [f64; 2], len: f64, pieces: usize, x: &[f64], w: &[f64]| {
+        let mut quad = vec![];
+        for piece in 0..pieces {
+            for (u, w) in x.iter().zip(w) {
+                let s = (piece as f64 + 0.5 * (1.0 + u)) / pieces as f64;
+                quad.push((
+                    [a[0] + s * (b[0] - a[0]), a[1] + s * (b[1] - a[1])],
+                    0.5 * w * len / pieces as f64,
+                ));
+            }
+        }
+        quad
+    };
+    // pot[i][j]: potential at midpoint i of unit strength on panel j; flux: its normal
+    // derivative, the self term the jump pi.
+    let mut pot = DMatrix::<C>::zeros(n, n);
+    let mut flux = DMatrix::<C>::zeros(n, n);
+    for j in 0..n {
+        let (a, b) = (pts[j], pts[j + 1]);
+        let (ai, bi) = ([a[0], -a[1]], [b[0], -b[1]]);
+        let near = rule(a, b, len[j], 4, &gx, &gw);
+        let far = rule(a, b, len[j], 1, &fx, &fw);
+        for i in 0..n {
+            let p = mid[i];
+            let m = normal[i];
+            let (l1, g1) = log_segment(p, a, b, i == j);
+            let (l2, g2) = log_segment(p, ai, bi, false);
+            let mut v = C::new(l1 + l2, 0.0);
+            let mut d = C::new(
+                if i == j {
+                    PI
+                } else {
+                    g1[0] * m[0] + g1[1] * m[1]
+                } + g2[0] * m[0]
+                    + g2[1] * m[1],
+                0.0,
+            );
+            let image = (p[0] - mid[j][0]).hypot(p[1] + mid[j][1]);
+            let quad = if image < 4.0 * len[j] { &near } else { &far };
+            for &(q, w) in quad {
+                let (r, dr) = regular(p, q, k);
+                v += r * w;
+                d += (dr[0] * m[0] + dr[1] * m[1]) * w;
+            }
+            pot[(i, j)] = v;
+            flux[(i, j)] = d;
+        }
+    }
+    let lu = flux.lu();
+    let mut a_out = [[0.0; 3]; 3];
+    let mut b_out = [[0.0; 3]; 3];
+    for j in 0..3 {
+        let rhs = DVector::<C>::from_iterator(n, modes.iter().map(|m| C::new(m[j], 0.0)));
+        let strength = lu.solve(&rhs).expect("the source system is regular");
+        let phi = &pot * strength;
+        for i in 0..3 {
+            // F = -integral p n_i ds, p = i sigma rho phi: per unit velocity i sigma a - b.
+            let p: C = (0..n).map(|q| phi[q] * (modes[q][i] * len[q])).sum();
+            a_out[i][j] = -p.re;
+            b_out[i][j] = -sigma * p.im;
+        }
+    }
+    (a_out, b_out)
+}
+
+/// The Richardson extrapolation of a first-order method from meshes of `n` and `2 n` panels.
+pub fn extrapolated(
+    coarse: ([[f64; 3]; 3], [[f64; 3]; 3]),
+    fine: ([[f64; 3]; 3], [[f64; 3]; 3]),
+) -> ([[f64; 3]; 3], [[f64; 3]; 3]) {
+    let mut out = fine;
+    for i in 0..3 {
+        for j in 0..3 {
+            out.0[i][j] = 2.0 * fine.0[i][j] - coarse.0[i][j];
+            out.1[i][j] = 2.0 * fine.1[i][j] - coarse.1[i][j];
+        }
+    }
+    out
+}
