@@ -5,6 +5,10 @@
 //! check over frequency (`tests/frequency_range.rs`) does not reach.
 #![allow(clippy::needless_range_loop)]
 
+#[path = "support/e1.rs"]
+mod e1;
+#[path = "support/forced.rs"]
+mod forced;
 #[path = "support/frank.rs"]
 mod frank;
 #[path = "support/ursell.rs"]
@@ -12,7 +16,7 @@ mod ursell;
 
 use accpot::analysis::forced_coefficients;
 use accpot::demo::reference;
-use accpot::{Config, Dof, MotionMode, SectionShape};
+use accpot::{Dof, SectionShape};
 
 const G: f64 = 9.81;
 const RHO: f64 = 1025.0;
@@ -105,24 +109,11 @@ fn frank_matches_ursell_and_the_reference() {
 /// The time-domain column of `dof` forced at `sigma` (0.1 m or 1 degree, 50 steps a period, 7
 /// periods) with `body_panels` on the contour (None: the default).
 fn time_domain(dof: Dof, sigma: f64, body_panels: Option<usize>) -> Table {
-    let mut c = Config::default();
-    c.section.shape = SectionShape::Box;
+    let mut c = forced::config(SectionShape::Box, dof, sigma);
     if let Some(n) = body_panels {
         c.mesh.body_panels = n;
     }
-    for m in c.motion.iter_mut() {
-        m.mode = MotionMode::Fixed;
-        m.amplitude = 0.0;
-    }
     let j = dof.index();
-    let m = &mut c.motion[j];
-    m.mode = MotionMode::Harmonic;
-    m.frequency = sigma;
-    m.amplitude = if dof == Dof::Roll {
-        1f64.to_radians()
-    } else {
-        0.1
-    };
     let r = forced_coefficients(&c, dof, 7, 50).unwrap();
     let mut out = ([[0.0; 3]; 3], [[0.0; 3]; 3]);
     for i in 0..3 {

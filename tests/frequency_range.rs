@@ -2,12 +2,16 @@
 //! Ursell's multipole solution (`tests/support/ursell.rs`), itself checked against the independent
 //! reference of the paper's case (`tests/data/paper-cases.json`, sigma = 1.6 rad/s).
 
+#[path = "support/e1.rs"]
+mod e1;
+#[path = "support/forced.rs"]
+mod forced;
 #[path = "support/ursell.rs"]
 mod ursell;
 
 use accpot::analysis::forced_coefficients;
 use accpot::demo::reference;
-use accpot::{Config, Dof, MotionMode};
+use accpot::{Dof, SectionShape};
 
 const RADIUS: f64 = 10.0;
 const G: f64 = 9.81;
@@ -49,15 +53,7 @@ fn against_ursell(dof: Dof, sigmas: &[f64]) -> Vec<(f64, f64, f64)> {
     sigmas
         .iter()
         .map(|&sigma| {
-            let mut c = Config::default();
-            for m in c.motion.iter_mut() {
-                m.mode = MotionMode::Fixed;
-                m.amplitude = 0.0;
-            }
-            let m = &mut c.motion[i];
-            m.mode = MotionMode::Harmonic;
-            m.frequency = sigma;
-            m.amplitude = 0.1;
+            let c = forced::config(SectionShape::Circle, dof, sigma);
             let r = forced_coefficients(&c, dof, 7, 50).unwrap();
             let (a, b) = (r.added_mass[i] / RHO, r.damping[i] / RHO);
             let (a_u, b_u) = match dof {

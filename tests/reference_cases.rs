@@ -3,29 +3,18 @@
 //! settings, plus mesh convergence, the energy flux of the radiated waves and the symmetries.
 #![allow(clippy::needless_range_loop)]
 
+#[path = "support/forced.rs"]
+mod forced;
+
 use accpot::analysis::{ANALYSIS_PERIODS, Coefficients, first_harmonic, forced_coefficients};
 use accpot::demo::reference;
-use accpot::{Config, Dof, MotionMode, SectionShape};
+use accpot::{Config, Dof, SectionShape};
 use std::f64::consts::PI;
 
 const SIGMA: f64 = 1.6;
 
 fn config(shape: SectionShape, dof: Dof) -> Config {
-    let mut c = Config::default();
-    c.section.shape = shape;
-    for m in c.motion.iter_mut() {
-        m.mode = MotionMode::Fixed;
-        m.amplitude = 0.0;
-    }
-    let m = &mut c.motion[dof.index()];
-    m.mode = MotionMode::Harmonic;
-    m.frequency = SIGMA;
-    m.amplitude = if dof == Dof::Roll {
-        1f64.to_radians()
-    } else {
-        0.1
-    };
-    c
+    forced::config(shape, dof, SIGMA)
 }
 
 fn run(shape: SectionShape, dof: Dof) -> Coefficients {

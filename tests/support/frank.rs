@@ -30,24 +30,7 @@ use std::f64::consts::PI;
 
 type C = Complex<f64>;
 
-/// Euler's constant.
-const EULER_GAMMA: f64 = 0.577_215_664_901_532_9;
-
-/// E1(z) by its power series (principal branch; a negative zero imaginary part is the lower
-/// side of the cut), accurate for |z| up to about 15.
-fn e1(z: C) -> C {
-    let mut sum = C::new(0.0, 0.0);
-    let mut term = C::new(1.0, 0.0);
-    for n in 1..300 {
-        term = -term * z / n as f64;
-        let add = term / n as f64;
-        sum += add;
-        if add.norm() < 1e-18 * sum.norm().max(1.0) {
-            break;
-        }
-    }
-    -EULER_GAMMA - z.ln() - sum
-}
+use super::e1::e1;
 
 /// The regular part R = G - ln r1 - ln r2 at the field point `p` of the source at `q`, and its
 /// gradient (d/dy, d/dz) with respect to the field point.

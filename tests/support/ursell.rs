@@ -30,24 +30,7 @@ use std::f64::consts::{FRAC_PI_2, PI};
 
 type C = Complex<f64>;
 
-/// Euler's constant.
-const EULER_GAMMA: f64 = 0.577_215_664_901_532_9;
-
-/// The exponential integral E1(z) by its power series (principal branch; `z` with a negative
-/// zero imaginary part lies on the lower side of the cut), accurate for |z| up to about 15.
-fn e1(z: C) -> C {
-    let mut sum = C::new(0.0, 0.0);
-    let mut term = C::new(1.0, 0.0);
-    for n in 1..200 {
-        term = -term * z / n as f64;
-        let add = term / n as f64;
-        sum += add;
-        if add.norm() < 1e-18 * sum.norm().max(1.0) {
-            break;
-        }
-    }
-    -EULER_GAMMA - z.ln() - sum
-}
+use super::e1::e1;
 
 /// The symmetric (heave) or antisymmetric (sway) problem.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
