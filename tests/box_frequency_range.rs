@@ -23,30 +23,7 @@ const RHO: f64 = 1025.0;
 const BEAM: f64 = 20.0;
 const DRAFT: f64 = 10.0;
 
-type Table = ([[f64; 3]; 3], [[f64; 3]; 3]);
-
-/// Aitken's extrapolation of three meshes, each twice as fine as the last: the limit of a
-/// sequence converging monotonically at an unknown order; where the differences do not shrink
-/// with one sign by at least 0.7 (two error terms of different orders competing, or an order
-/// below one half, where the extrapolation would be a guess), the finest mesh.
-fn aitken(tables: [&Table; 3]) -> Table {
-    let mut out = *tables[2];
-    let limit = |c: f64, m: f64, f: f64| {
-        let (d1, d2) = (m - c, f - m);
-        if d1 * d2 > 0.0 && d2.abs() < 0.7 * d1.abs() {
-            f + d2 * d2 / (d1 - d2)
-        } else {
-            f
-        }
-    };
-    for i in 0..3 {
-        for j in 0..3 {
-            out.0[i][j] = limit(tables[0].0[i][j], tables[1].0[i][j], tables[2].0[i][j]);
-            out.1[i][j] = limit(tables[0].1[i][j], tables[1].1[i][j], tables[2].1[i][j]);
-        }
-    }
-    out
-}
+use frank::{Table, aitken};
 
 /// Frank's coefficients of the box at `sigma`, extrapolated from 4 n, 8 n and 16 n panels.
 fn frank_box(sigma: f64, n: usize) -> Table {
@@ -94,6 +71,22 @@ fn frank_matches_ursell_and_the_reference() {
             assert!(ea.abs() < 3e-4 && eb.abs() < 3e-4, "{ea} {eb}");
         }
     }
+    // Between the irregular frequencies, where the time-domain check uses it, the extrapolations
+    // from 96 and from 128 panels agree within 1e-4 plus 1e-6 of every non-dimensional
+    // coefficient (observed at most 7.1e-5 of a24 at 1.95 rad/s).
+    for sigma in [1.5, 1.95, 2.3] {
+        let (f, g) = (frank_box(sigma, 24), frank_box(sigma, 32));
+        for (i, j) in [(0, 0), (1, 1), (2, 2), (0, 2), (2, 0)] {
+            let (sa, sb) = scale(i, j);
+            for (x, y, s) in [(f.0[i][j], g.0[i][j], sa), (f.1[i][j], g.1[i][j], sb)] {
+                let (x, y) = (x / s, y / s);
+                assert!(
+                    (x - y).abs() < 1e-4 * y.abs() + 1e-6,
+                    "sigma {sigma} {i}{j}: {x} from 96 panels, {y} from 128"
+                );
+            }
+        }
+    }
     let f = frank_box(1.6, 32);
     for (i, j) in [(0, 0), (1, 1), (2, 2), (0, 2), (2, 0)] {
         let (a_ref, b_ref) = reference("box", i, j).unwrap();
@@ -131,48 +124,73 @@ fn coupled(j: usize) -> &'static [usize] {
     }
 }
 
-/// Every coefficient not zero by symmetry within 1% of Frank's at sigma = 0.5, 0.8 and 1.1 rad/s
-/// (K B / 2 = 0.25 to 1.23, below the box's first irregular frequency, 1.30 rad/s) at the
-/// default mesh (observed at most 0.80%: a22 at 1.1 rad/s, where it is small; roll's damping
-/// -0.4% at 0.5 rad/s, the body mesh's, see the next test).
-#[test]
-fn box_over_a_range_of_frequencies_matches_frank() {
+/// The scale of the non-dimensional coefficients (docs/conventions.md): `rho A B^n`, n the
+/// number of roll indices, and for the damping also `sqrt(B / 2g)`.
+fn scale(i: usize, j: usize) -> (f64, f64) {
+    let n = i32::from(i == 2) + i32::from(j == 2);
+    let s = BEAM * DRAFT * BEAM.powi(n);
+    (s, s / (BEAM / (2.0 * G)).sqrt())
+}
+
+/// The time-domain box at `sigmas` against Frank: every coefficient not zero by symmetry within
+/// 1% plus 2e-4 of its non-dimensional value (relative where the coefficient is large, absolute
+/// where it is small); the largest share of that bound used.
+fn against_frank(sigmas: &[f64]) -> f64 {
     let mut worst: f64 = 0.0;
-    for sigma in [0.5, 0.8, 1.1] {
+    for &sigma in sigmas {
         let f = frank_box(sigma, 24);
         for dof in [Dof::Sway, Dof::Heave, Dof::Roll] {
             let j = dof.index();
             let td = time_domain(dof, sigma, None);
             for &i in coupled(j) {
-                let (ea, eb) = (td.0[i][j] / f.0[i][j] - 1.0, td.1[i][j] / f.1[i][j] - 1.0);
+                let (sa, sb) = scale(i, j);
+                let (a, b, fa, fb) = (
+                    td.0[i][j] / sa,
+                    td.1[i][j] / sb,
+                    f.0[i][j] / sa,
+                    f.1[i][j] / sb,
+                );
                 println!(
-                    "sigma {sigma} {}{}: a {:.4} (Frank {:.4}, {:+.3}%), b {:.4} (Frank {:.4}, {:+.3}%)",
+                    "sigma {sigma} {}{}: a' {a:.5} (Frank {fa:.5}, {:+.1e}, {:+.3}%), b' {b:.5} (Frank {fb:.5}, {:+.1e}, {:+.3}%)",
                     i + 2,
                     j + 2,
-                    td.0[i][j],
-                    f.0[i][j],
-                    100.0 * ea,
-                    td.1[i][j],
-                    f.1[i][j],
-                    100.0 * eb
+                    a - fa,
+                    100.0 * (a / fa - 1.0),
+                    b - fb,
+                    100.0 * (b / fb - 1.0)
                 );
-                assert!(
-                    ea.abs() < 1e-2,
-                    "sigma {sigma}: a{}{} off by {ea:+.3e}",
-                    i + 2,
-                    j + 2
-                );
-                assert!(
-                    eb.abs() < 1e-2,
-                    "sigma {sigma}: b{}{} off by {eb:+.3e}",
-                    i + 2,
-                    j + 2
-                );
-                worst = worst.max(ea.abs()).max(eb.abs());
+                for (name, x, r) in [("a", a, fa), ("b", b, fb)] {
+                    let share = (x - r).abs() / (1e-2 * r.abs() + 2e-4);
+                    assert!(
+                        share < 1.0,
+                        "sigma {sigma}: {name}'{}{} = {x:.6} against {r:.6}",
+                        i + 2,
+                        j + 2
+                    );
+                    worst = worst.max(share);
+                }
             }
         }
     }
-    println!("largest relative difference {:.3}%", 100.0 * worst);
+    println!("largest share of the bound {worst:.2}");
+    worst
+}
+
+/// Below the box's first irregular frequency (1.30 rad/s): sigma = 0.5, 0.8, 1.1 rad/s, KB/2 =
+/// 0.25 to 1.23, at the default mesh (observed: at most 0.64 of the bound, a22 at 1.1 rad/s,
+/// +0.80% of a small added mass; roll's damping -0.4% at 0.5 rad/s, the body mesh's, see
+/// `box_roll_damping_converges_to_frank_with_the_body_mesh`).
+#[test]
+fn box_below_its_first_irregular_frequency_matches_frank() {
+    against_frank(&[0.5, 0.8, 1.1]);
+}
+
+/// Between the box's irregular frequencies (1.30, 1.76, 2.15, 2.48 rad/s): sigma = 1.5, 1.95 and
+/// 2.3 rad/s, KB/2 up to 5.4 (observed: at most 0.57 of the bound, b24 at 2.3 rad/s, +1.4%;
+/// the heave damping there is 1.4e-5 in b'33, off by 5.5e-5).
+#[test]
+fn box_between_its_irregular_frequencies_matches_frank() {
+    against_frank(&[1.5, 1.95, 2.3]);
 }
 
 /// The roll column's damping at 0.5 rad/s converges to Frank's with the body mesh: its error

@@ -20,9 +20,10 @@
 //! closed form, R by a composite Gauss rule. The method fails near the irregular frequencies of
 //! the section (the eigenfrequencies of the interior Dirichlet problem with the waterplane as
 //! lid: for a B x T box near sqrt(g (n pi / B) coth(n pi T / B)), 1.30 rad/s first for B = 20 m,
-//! T = 10 m; for the half-immersed circle of radius a near K a = 2.9); below the first it
-//! converges with the panel count as any constant-strength panel method (first order near the
-//! corners), which Richardson extrapolation of two meshes lifts.
+//! T = 10 m, then 1.76, 2.15, 2.48 rad/s; for the half-immersed circle of radius a near K a =
+//! 2.9); below the first and between them, away from each, it converges with the panel count
+//! as constant-strength panel methods do (at about first order, slower near corners and for
+//! some of the damping), which extrapolation from three meshes lifts.
 #![allow(dead_code)]
 
 use nalgebra::{Complex, DMatrix, DVector};
@@ -177,7 +178,7 @@ impl Contour {
 /// Added mass and damping over rho, `a[i][j]` and `b[i][j]` (sway, heave, roll; m^2, m^3 and m^4
 /// per unit length, and per second for the damping), of the section `contour` at `sigma` under
 /// gravity `g`.
-pub fn coefficients(contour: &Contour, sigma: f64, g: f64) -> ([[f64; 3]; 3], [[f64; 3]; 3]) {
+pub fn coefficients(contour: &Contour, sigma: f64, g: f64) -> Table {
     let k = sigma * sigma / g;
     let pts = &contour.points;
     let n = pts.len() - 1;
@@ -277,16 +278,27 @@ pub fn coefficients(contour: &Contour, sigma: f64, g: f64) -> ([[f64; 3]; 3], [[
     (a_out, b_out)
 }
 
-/// The Richardson extrapolation of a first-order method from meshes of `n` and `2 n` panels.
-pub fn extrapolated(
-    coarse: ([[f64; 3]; 3], [[f64; 3]; 3]),
-    fine: ([[f64; 3]; 3], [[f64; 3]; 3]),
-) -> ([[f64; 3]; 3], [[f64; 3]; 3]) {
-    let mut out = fine;
+/// Added mass and damping over rho, as [`coefficients`] gives them.
+pub type Table = ([[f64; 3]; 3], [[f64; 3]; 3]);
+
+/// Aitken's extrapolation of three meshes, each twice as fine as the last: the limit of a
+/// sequence converging monotonically at an unknown order; where the differences do not shrink
+/// with one sign by at least 0.7 (two error terms of different orders competing, or an order
+/// below one half, where the extrapolation would be a guess), the finest mesh.
+pub fn aitken(tables: [&Table; 3]) -> Table {
+    let mut out = *tables[2];
+    let limit = |c: f64, m: f64, f: f64| {
+        let (d1, d2) = (m - c, f - m);
+        if d1 * d2 > 0.0 && d2.abs() < 0.7 * d1.abs() {
+            f + d2 * d2 / (d1 - d2)
+        } else {
+            f
+        }
+    };
     for i in 0..3 {
         for j in 0..3 {
-            out.0[i][j] = 2.0 * fine.0[i][j] - coarse.0[i][j];
-            out.1[i][j] = 2.0 * fine.1[i][j] - coarse.1[i][j];
+            out.0[i][j] = limit(tables[0].0[i][j], tables[1].0[i][j], tables[2].0[i][j]);
+            out.1[i][j] = limit(tables[0].1[i][j], tables[1].1[i][j], tables[2].1[i][j]);
         }
     }
     out
