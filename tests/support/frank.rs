@@ -20,8 +20,9 @@
 //! closed form, R by a composite Gauss rule. The method fails near the irregular frequencies of
 //! the section (the eigenfrequencies of the interior Dirichlet problem with the waterplane as
 //! lid: for a B x T box near sqrt(g (n pi / B) coth(n pi T / B)), 1.30 rad/s first for B = 20 m,
-//! T = 10 m, then 1.76, 2.15, 2.48 rad/s; for the half-immersed circle of radius a near K a =
-//! 2.9); below the first and between them, away from each, it converges with the panel count
+//! T = 10 m, then 1.76, 2.15, 2.48 rad/s; for the half-immersed circle of radius a the first
+//! lies above K a = 2.61, the highest value checked here); below the first and between them,
+//! away from each, it converges with the panel count
 //! as constant-strength panel methods do (at about first order, slower near corners and for
 //! some of the damping), which extrapolation from three meshes lifts.
 #![allow(dead_code)]
