@@ -164,6 +164,21 @@ impl Contour {
         Contour { points }
     }
 
+    /// The wetted part of a polygon given by its vertices from the right waterline (z = 0)
+    /// through the fluid to the left one, each side cut into panels no longer than `spacing`.
+    pub fn polyline(vertices: &[[f64; 2]], spacing: f64) -> Self {
+        let mut points = vec![vertices[0]];
+        for w in vertices.windows(2) {
+            let (a, b) = (w[0], w[1]);
+            let n = ((b[0] - a[0]).hypot(b[1] - a[1]) / spacing).ceil().max(1.0) as usize;
+            for k in 1..=n {
+                let s = k as f64 / n as f64;
+                points.push([a[0] + s * (b[0] - a[0]), a[1] + s * (b[1] - a[1])]);
+            }
+        }
+        Contour { points }
+    }
+
     /// The half-immersed circle of radius `a` in `n` panels, its vertices on the circle.
     pub fn semicircle(a: f64, n: usize) -> Self {
         let points = (0..=n)

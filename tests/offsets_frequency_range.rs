@@ -1,0 +1,168 @@
+//! An offsets section, the midship section with round bilges the FMU ships
+//! (`fmu/resources/hull.txt`: beam 16 m, draft 6 m, bilge radius 2 m), forced in sway, heave and
+//! roll over a range of frequencies against Frank's close-fit source method
+//! (`tests/support/frank.rs`) on the same polygon: the offsets path (parsing, the wetted cut of a
+//! polygon, panels that straddle its vertices) against an independent reference.
+#![allow(clippy::needless_range_loop)]
+
+#[path = "support/e1.rs"]
+mod e1;
+#[path = "support/forced.rs"]
+mod forced;
+#[path = "support/frank.rs"]
+mod frank;
+
+use accpot::analysis::forced_coefficients;
+use accpot::{Dof, SectionShape};
+use frank::{Table, aitken};
+
+const G: f64 = 9.81;
+const RHO: f64 = 1025.0;
+const BEAM: f64 = 16.0;
+const HULL: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/fmu/resources/hull.txt");
+
+/// The wetted polygon from the right waterline through the fluid to the left one, read from the
+/// half section of the file (starboard, keel to deck) and mirrored.
+fn wetted_vertices() -> Vec<[f64; 2]> {
+    let text = std::fs::read_to_string(HULL).unwrap();
+    let half: Vec<[f64; 2]> = text
+        .lines()
+        .map(str::trim)
+        .filter(|l| !l.is_empty() && !l.starts_with('#') && *l != "symmetric")
+        .map(|l| {
+            let v: Vec<f64> = l.split_whitespace().map(|x| x.parse().unwrap()).collect();
+            [v[0], v[1]]
+        })
+        .collect();
+    // The file's half section meets z = 0 at a vertex (8, 0).
+    let mut starboard: Vec<[f64; 2]> = half.into_iter().filter(|p| p[1] <= 0.0).collect();
+    starboard.reverse();
+    let mut all = starboard.clone();
+    all.extend(starboard.iter().rev().skip(1).map(|p| [-p[0], p[1]]));
+    all
+}
+
+/// The submerged area (shoelace formula over the wetted polygon, closed along z = 0).
+fn area() -> f64 {
+    let v = wetted_vertices();
+    let twice: f64 = v
+        .windows(2)
+        .map(|w| w[0][0] * w[1][1] - w[1][0] * w[0][1])
+        .sum::<f64>()
+        + (v[v.len() - 1][0] * v[0][1] - v[0][0] * v[v.len() - 1][1]);
+    0.5 * twice.abs()
+}
+
+/// The scale of the non-dimensional coefficients (docs/conventions.md).
+fn scale(i: usize, j: usize) -> (f64, f64) {
+    let n = i32::from(i == 2) + i32::from(j == 2);
+    let s = area() * BEAM.powi(n);
+    (s, s / (BEAM / (2.0 * G)).sqrt())
+}
+
+/// Frank's coefficients at `sigma`, extrapolated from panels no longer than `h`, `h/2`, `h/4`.
+fn frank_hull(sigma: f64, h: f64) -> Table {
+    let v = wetted_vertices();
+    let t: Vec<Table> = [h, 0.5 * h, 0.25 * h]
+        .iter()
+        .map(|&s| frank::coefficients(&frank::Contour::polyline(&v, s), sigma, G))
+        .collect();
+    aitken([&t[0], &t[1], &t[2]])
+}
+
+/// The time-domain column of `dof` at `sigma` with `body_panels` on the contour.
+fn time_domain(dof: Dof, sigma: f64, body_panels: usize) -> Table {
+    let mut c = forced::config(SectionShape::Offsets, dof, sigma);
+    c.section.offsets_file = Some(HULL.into());
+    c.mesh.body_panels = body_panels;
+    let r = forced_coefficients(&c, dof, 7, 50).unwrap();
+    let j = dof.index();
+    let mut out = ([[0.0; 3]; 3], [[0.0; 3]; 3]);
+    for i in 0..3 {
+        out.0[i][j] = r.added_mass[i] / RHO;
+        out.1[i][j] = r.damping[i] / RHO;
+    }
+    out
+}
+
+/// The entries of column `j` that are not zero by symmetry.
+fn coupled(j: usize) -> &'static [usize] {
+    match j {
+        1 => &[1],
+        _ => &[0, 2],
+    }
+}
+
+/// Frank's extrapolations on the hull from panels of at most 0.4 m and of at most 0.2 m agree
+/// within 5e-4 of every coefficient not zero by symmetry (observed at most 4.7e-4, b24 from the
+/// sway column; b44 2.6e-4, the rest within 2.1e-4), at 0.9 rad/s.
+#[test]
+fn frank_converges_on_the_hull() {
+    let (f, g) = (frank_hull(0.9, 0.4), frank_hull(0.9, 0.2));
+    for (i, j) in [(0, 0), (1, 1), (2, 2), (0, 2), (2, 0)] {
+        for (x, y) in [(f.0[i][j], g.0[i][j]), (f.1[i][j], g.1[i][j])] {
+            println!("{i}{j}: {x:.5} and {y:.5} ({:+.1e})", x / y - 1.0);
+            assert!((x / y - 1.0).abs() < 5e-4, "{i}{j}: {x} and {y}");
+        }
+    }
+}
+
+/// At 300 body panels, sigma = 0.6, 0.9, 1.2 rad/s (KB/2 = 0.29 to 1.17, below the first
+/// irregular frequency of a 16 m x 6 m section, about 1.5 rad/s): every coefficient not zero by
+/// symmetry within 1% plus 2e-4 of its non-dimensional value (observed: relative errors at most
+/// 1.33%, b24 at 0.6 rad/s where b'24 is 2.9e-3; added masses within 0.60%).
+#[test]
+fn offsets_hull_over_a_range_of_frequencies_matches_frank() {
+    let mut worst: f64 = 0.0;
+    for sigma in [0.6, 0.9, 1.2] {
+        let f = frank_hull(sigma, 0.4);
+        for dof in [Dof::Sway, Dof::Heave, Dof::Roll] {
+            let j = dof.index();
+            let td = time_domain(dof, sigma, 300);
+            for &i in coupled(j) {
+                let (sa, sb) = scale(i, j);
+                let (a, b) = (td.0[i][j] / sa, td.1[i][j] / sb);
+                let (fa, fb) = (f.0[i][j] / sa, f.1[i][j] / sb);
+                println!(
+                    "sigma {sigma} {}{}: a' {a:.5} (Frank {fa:.5}, {:+.3}%), b' {b:.5} (Frank {fb:.5}, {:+.3}%)",
+                    i + 2,
+                    j + 2,
+                    100.0 * (a / fa - 1.0),
+                    100.0 * (b / fb - 1.0)
+                );
+                for (name, x, r) in [("a", a, fa), ("b", b, fb)] {
+                    let share = (x - r).abs() / (1e-2 * r.abs() + 2e-4);
+                    assert!(
+                        share < 1.0,
+                        "sigma {sigma}: {name}'{}{} = {x} against {r}",
+                        i + 2,
+                        j + 2
+                    );
+                    worst = worst.max(share);
+                }
+            }
+        }
+    }
+    println!("largest share of the bound {worst:.2}");
+}
+
+/// The roll column at 0.9 rad/s with 150 (the default), 300 and 600 body panels: the largest
+/// relative error of a24, b24, a44, b44 falls by at least half with each doubling (observed
+/// 2.95%, 0.67%, 0.29%: b44 -2.95% at the default, then b24).
+#[test]
+fn offsets_hull_roll_converges_to_frank_with_the_body_mesh() {
+    let sigma = 0.9;
+    let f = frank_hull(sigma, 0.4);
+    let mut last = f64::INFINITY;
+    for n in [150, 300, 600] {
+        let td = time_domain(Dof::Roll, sigma, n);
+        let errors: Vec<f64> = [0, 2]
+            .iter()
+            .flat_map(|&i| [td.0[i][2] / f.0[i][2] - 1.0, td.1[i][2] / f.1[i][2] - 1.0])
+            .collect();
+        let largest = errors.iter().fold(0.0f64, |m, e| m.max(e.abs()));
+        println!("{n} body panels: a24, b24, a44, b44 off by {errors:.5?}, largest {largest:.3e}");
+        assert!(largest < 0.5 * last, "{n} panels: {largest} after {last}");
+        last = largest;
+    }
+}
