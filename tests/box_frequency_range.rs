@@ -14,7 +14,6 @@ mod frank;
 #[path = "support/ursell.rs"]
 mod ursell;
 
-use accpot::analysis::forced_coefficients;
 use accpot::demo::reference;
 use accpot::{Dof, SectionShape};
 
@@ -106,22 +105,7 @@ fn time_domain(dof: Dof, sigma: f64, body_panels: Option<usize>) -> Table {
     if let Some(n) = body_panels {
         c.mesh.body_panels = n;
     }
-    let j = dof.index();
-    let r = forced_coefficients(&c, dof, 7, 50).unwrap();
-    let mut out = ([[0.0; 3]; 3], [[0.0; 3]; 3]);
-    for i in 0..3 {
-        out.0[i][j] = r.added_mass[i] / RHO;
-        out.1[i][j] = r.damping[i] / RHO;
-    }
-    out
-}
-
-/// The entries of column `j` that are not zero by symmetry: sway and roll couple, heave alone.
-fn coupled(j: usize) -> &'static [usize] {
-    match j {
-        1 => &[1],
-        _ => &[0, 2],
-    }
+    forced::column(&c, dof, RHO)
 }
 
 /// The scale of the non-dimensional coefficients (docs/conventions.md): `rho A B^n`, n the
@@ -140,36 +124,8 @@ fn against_frank(sigmas: &[f64]) -> f64 {
     for &sigma in sigmas {
         let f = frank_box(sigma, 24);
         for dof in [Dof::Sway, Dof::Heave, Dof::Roll] {
-            let j = dof.index();
             let td = time_domain(dof, sigma, None);
-            for &i in coupled(j) {
-                let (sa, sb) = scale(i, j);
-                let (a, b, fa, fb) = (
-                    td.0[i][j] / sa,
-                    td.1[i][j] / sb,
-                    f.0[i][j] / sa,
-                    f.1[i][j] / sb,
-                );
-                println!(
-                    "sigma {sigma} {}{}: a' {a:.5} (Frank {fa:.5}, {:+.1e}, {:+.3}%), b' {b:.5} (Frank {fb:.5}, {:+.1e}, {:+.3}%)",
-                    i + 2,
-                    j + 2,
-                    a - fa,
-                    100.0 * (a / fa - 1.0),
-                    b - fb,
-                    100.0 * (b / fb - 1.0)
-                );
-                for (name, x, r) in [("a", a, fa), ("b", b, fb)] {
-                    let share = (x - r).abs() / (1e-2 * r.abs() + 2e-4);
-                    assert!(
-                        share < 1.0,
-                        "sigma {sigma}: {name}'{}{} = {x:.6} against {r:.6}",
-                        i + 2,
-                        j + 2
-                    );
-                    worst = worst.max(share);
-                }
-            }
+            worst = worst.max(frank::check_column(sigma, dof.index(), &td, &f, scale));
         }
     }
     println!("largest share of the bound {worst:.2}");

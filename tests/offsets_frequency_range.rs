@@ -12,7 +12,6 @@ mod forced;
 #[path = "support/frank.rs"]
 mod frank;
 
-use accpot::analysis::forced_coefficients;
 use accpot::{Dof, SectionShape};
 use frank::{Table, aitken};
 
@@ -75,22 +74,7 @@ fn time_domain(dof: Dof, sigma: f64, body_panels: usize) -> Table {
     let mut c = forced::config(SectionShape::Offsets, dof, sigma);
     c.section.offsets_file = Some(HULL.into());
     c.mesh.body_panels = body_panels;
-    let r = forced_coefficients(&c, dof, 7, 50).unwrap();
-    let j = dof.index();
-    let mut out = ([[0.0; 3]; 3], [[0.0; 3]; 3]);
-    for i in 0..3 {
-        out.0[i][j] = r.added_mass[i] / RHO;
-        out.1[i][j] = r.damping[i] / RHO;
-    }
-    out
-}
-
-/// The entries of column `j` that are not zero by symmetry.
-fn coupled(j: usize) -> &'static [usize] {
-    match j {
-        1 => &[1],
-        _ => &[0, 2],
-    }
+    forced::column(&c, dof, RHO)
 }
 
 /// Frank's extrapolations on the hull from panels of at most 0.4 m and of at most 0.2 m agree
@@ -117,30 +101,8 @@ fn offsets_hull_over_a_range_of_frequencies_matches_frank() {
     for sigma in [0.6, 0.9, 1.2] {
         let f = frank_hull(sigma, 0.4);
         for dof in [Dof::Sway, Dof::Heave, Dof::Roll] {
-            let j = dof.index();
             let td = time_domain(dof, sigma, 300);
-            for &i in coupled(j) {
-                let (sa, sb) = scale(i, j);
-                let (a, b) = (td.0[i][j] / sa, td.1[i][j] / sb);
-                let (fa, fb) = (f.0[i][j] / sa, f.1[i][j] / sb);
-                println!(
-                    "sigma {sigma} {}{}: a' {a:.5} (Frank {fa:.5}, {:+.3}%), b' {b:.5} (Frank {fb:.5}, {:+.3}%)",
-                    i + 2,
-                    j + 2,
-                    100.0 * (a / fa - 1.0),
-                    100.0 * (b / fb - 1.0)
-                );
-                for (name, x, r) in [("a", a, fa), ("b", b, fb)] {
-                    let share = (x - r).abs() / (1e-2 * r.abs() + 2e-4);
-                    assert!(
-                        share < 1.0,
-                        "sigma {sigma}: {name}'{}{} = {x} against {r}",
-                        i + 2,
-                        j + 2
-                    );
-                    worst = worst.max(share);
-                }
-            }
+            worst = worst.max(frank::check_column(sigma, dof.index(), &td, &f, scale));
         }
     }
     println!("largest share of the bound {worst:.2}");

@@ -3,6 +3,7 @@
 //! (sway, heave) or 1 degree (roll).
 #![allow(dead_code)]
 
+use accpot::analysis::forced_coefficients;
 use accpot::{Config, Dof, MotionMode, SectionShape};
 
 pub fn config(shape: SectionShape, dof: Dof, sigma: f64) -> Config {
@@ -21,4 +22,17 @@ pub fn config(shape: SectionShape, dof: Dof, sigma: f64) -> Config {
         0.1
     };
     c
+}
+
+/// The forced column of `dof` from a run of `c` (7 periods, 50 steps a period) over `rho`, as
+/// column `dof` of an (added mass, damping) table, the other columns zero.
+pub fn column(c: &Config, dof: Dof, rho: f64) -> ([[f64; 3]; 3], [[f64; 3]; 3]) {
+    let r = forced_coefficients(c, dof, 7, 50).unwrap();
+    let j = dof.index();
+    let mut out = ([[0.0; 3]; 3], [[0.0; 3]; 3]);
+    for i in 0..3 {
+        out.0[i][j] = r.added_mass[i] / rho;
+        out.1[i][j] = r.damping[i] / rho;
+    }
+    out
 }

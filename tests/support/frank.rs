@@ -319,3 +319,51 @@ pub fn aitken(tables: [&Table; 3]) -> Table {
     }
     out
 }
+
+/// The entries of column `j` (sway, heave, roll) that are not zero by symmetry for a section
+/// symmetric about its centreline: sway and roll couple, heave alone.
+pub fn coupled(j: usize) -> &'static [usize] {
+    match j {
+        1 => &[1],
+        _ => &[0, 2],
+    }
+}
+
+/// Column `j` of the time-domain table `td` against Frank's `f` at `sigma`, the entries not
+/// zero by symmetry, non-dimensional by `scale(i, j)` (added mass, damping): each within 1%
+/// plus 2e-4 of Frank's (relative where the coefficient is large, absolute where it is small).
+/// Prints each entry; panics on one out of bounds; the largest share of the bound used.
+pub fn check_column(
+    sigma: f64,
+    j: usize,
+    td: &Table,
+    f: &Table,
+    scale: impl Fn(usize, usize) -> (f64, f64),
+) -> f64 {
+    let mut worst: f64 = 0.0;
+    for &i in coupled(j) {
+        let (sa, sb) = scale(i, j);
+        let (a, b) = (td.0[i][j] / sa, td.1[i][j] / sb);
+        let (fa, fb) = (f.0[i][j] / sa, f.1[i][j] / sb);
+        println!(
+            "sigma {sigma} {}{}: a' {a:.5} (Frank {fa:.5}, {:+.1e}, {:+.3}%), b' {b:.5} (Frank {fb:.5}, {:+.1e}, {:+.3}%)",
+            i + 2,
+            j + 2,
+            a - fa,
+            100.0 * (a / fa - 1.0),
+            b - fb,
+            100.0 * (b / fb - 1.0)
+        );
+        for (name, x, r) in [("a", a, fa), ("b", b, fb)] {
+            let share = (x - r).abs() / (1e-2 * r.abs() + 2e-4);
+            assert!(
+                share < 1.0,
+                "sigma {sigma}: {name}'{}{} = {x:.6} against {r:.6}",
+                i + 2,
+                j + 2
+            );
+            worst = worst.max(share);
+        }
+    }
+    worst
+}
