@@ -1,17 +1,20 @@
 //! The steady response of the free semicircle in heave to a harmonic external force against
-//! linear theory with Ursell's added mass and damping (`tests/support/ursell.rs`): the
+//! linear theory with Ursell's added mass and damping (`tests/support/ursell.rs`), and of the
+//! free box in roll to a harmonic moment with Frank's (`tests/support/frank.rs`): the
 //! free-motion path (eqs. 11-12 with M* on the left-hand side, the memory force, the body's
-//! time integration) against an independent reference, where `tests/free_motion.rs` compares
+//! time integration) against independent references, where `tests/free_motion.rs` compares
 //! free decays with the solver's own forced-motion coefficients.
 
 #[path = "support/e1.rs"]
 mod e1;
+#[path = "support/frank.rs"]
+mod frank;
 #[path = "support/ursell.rs"]
 mod ursell;
 
 use accpot::analysis::first_harmonic;
 use accpot::motion::ramp;
-use accpot::{Config, Dof, Inputs, MotionMode, Simulation};
+use accpot::{Config, Dof, Inputs, MotionMode, SectionShape, Simulation};
 use std::f64::consts::PI;
 
 const RHO: f64 = 1025.0;
@@ -44,35 +47,57 @@ fn force_for_a_tenth_of_a_metre(sigma: f64) -> f64 {
     0.1 / xs.hypot(xc)
 }
 
-/// The time-domain response (X_s, X_c) to `f0 sin(sigma t)` (ramped over RAMP), as a host
-/// drives the FMU: `nt` communication steps a period, equal to the solver's steps, the force
-/// held over each at its value at the step's middle; the heave's first harmonic over three
-/// periods from RAMP + SETTLE.
-fn time_domain(sigma: f64, f0: f64, nt: usize) -> (f64, f64) {
-    let mut c = Config::default();
+/// The time-domain response (X_s, X_c) of `dof`, free in `c` (every other degree of freedom
+/// fixed), to the load `f0 sin(sigma t)` ramped over `ramp_s`, as a host drives the FMU: `nt`
+/// communication steps a period, equal to the solver's steps, the load held over each at its
+/// value at the step's middle; the first harmonic over three periods from `ramp_s + settle`.
+fn driven(
+    mut c: Config,
+    dof: Dof,
+    sigma: f64,
+    f0: f64,
+    nt: usize,
+    ramp_s: f64,
+    settle: f64,
+) -> (f64, f64) {
+    let i = dof.index();
     for m in c.motion.iter_mut() {
         m.mode = MotionMode::Fixed;
         m.amplitude = 0.0;
     }
-    c.motion[Dof::Heave.index()].mode = MotionMode::Free;
-    // The free surface sized for the radiated waves, those of the force.
+    c.motion[i].mode = MotionMode::Free;
+    // The free surface sized for the radiated waves, those of the load.
     c.mesh.wave_frequency = sigma;
     let period = 2.0 * PI / sigma;
     let h = period / nt as f64;
     c.solver.step = h;
-    let start = ((RAMP + SETTLE) / period).ceil() as usize;
+    let start = ((ramp_s + settle) / period).ceil() as usize;
     let mut s = Simulation::new(c).unwrap();
     let (mut t, mut x) = (vec![0.0], vec![0.0]);
     for k in 0..nt * (start + 3) {
         let tm = (k as f64 + 0.5) * h;
         let mut inputs = Inputs::default();
-        inputs.external[Dof::Heave.index()] = f0 * ramp(tm, RAMP).0 * (sigma * tm).sin();
+        inputs.external[i] = f0 * ramp(tm, ramp_s).0 * (sigma * tm).sin();
         s.set_inputs(inputs).unwrap();
         s.step_to((k + 1) as f64 * h).unwrap();
         t.push(s.time());
-        x.push(s.outputs().position[Dof::Heave.index()]);
+        x.push(s.outputs().position[i]);
     }
     first_harmonic(&t, &x, sigma, 0.0, start as f64 * period, 3)
+}
+
+/// The semicircle's heave response (X_s, X_c) to `f0 sin(sigma t)`, ramped over RAMP.
+fn time_domain(sigma: f64, f0: f64, nt: usize) -> (f64, f64) {
+    driven(Config::default(), Dof::Heave, sigma, f0, nt, RAMP, SETTLE)
+}
+
+/// Amplitude and phase of `(x_s, x_c)` against those of `(l_s, l_c)`: the relative amplitude
+/// error and the phase error (rad).
+fn errors((xs, xc): (f64, f64), (ls, lc): (f64, f64)) -> (f64, f64) {
+    (
+        xs.hypot(xc) / ls.hypot(lc) - 1.0,
+        xc.atan2(xs) - lc.atan2(ls),
+    )
 }
 
 /// The relative amplitude error and the phase error (rad) of the time-domain response at
@@ -81,15 +106,17 @@ fn time_domain(sigma: f64, f0: f64, nt: usize) -> (f64, f64) {
 /// sine's, in phase with it.
 fn response_error(sigma: f64, nt: usize) -> (f64, f64) {
     let f0 = force_for_a_tenth_of_a_metre(sigma);
-    let (xs, xc) = time_domain(sigma, f0, nt);
+    let x = time_domain(sigma, f0, nt);
     let q = PI / nt as f64;
-    let (ls, lc) = linear(sigma, f0 * q.sin() / q);
-    let (amplitude, phase) = (xs.hypot(xc), xc.atan2(xs));
-    let (l_amplitude, l_phase) = (ls.hypot(lc), lc.atan2(ls));
-    let (ea, ep) = (amplitude / l_amplitude - 1.0, phase - l_phase);
+    let l = linear(sigma, f0 * q.sin() / q);
+    let (ea, ep) = errors(x, l);
     println!(
-        "sigma {sigma} rad/s, {nt} steps a period: amplitude {amplitude:.6} m (linear theory {l_amplitude:.6}, {:+.3}%), phase {phase:.5} rad (linear theory {l_phase:.5}, {ep:+.2e})",
-        100.0 * ea
+        "sigma {sigma} rad/s, {nt} steps a period: amplitude {:.6} m (linear theory {:.6}, {:+.3}%), phase {:.5} rad (linear theory {:.5}, {ep:+.2e})",
+        x.0.hypot(x.1),
+        l.0.hypot(l.1),
+        100.0 * ea,
+        x.1.atan2(x.0),
+        l.1.atan2(l.0),
     );
     (ea, ep)
 }
@@ -124,6 +151,62 @@ fn free_heave_response_above_resonance_matches_linear_theory() {
         let (ea, ep) = response_error(sigma, 50);
         assert!(
             ea.abs() < 3e-3 && ep.abs() < 6e-3,
+            "sigma {sigma}: {ea} {ep}"
+        );
+    }
+}
+
+/// The box (B = 20 m, T = 10 m) free in roll about its origin on the waterline (sway and heave
+/// held; neutrally buoyant, centre of gravity 7 m below the waterline, radius of gyration 7 m, the
+/// body of `tests/free_motion.rs`'s roll decay: natural frequency about 0.65 rad/s, damping ratio
+/// about 0.04) under a harmonic moment sized for 2 degrees, ramped over 60 s, analysed from 260 s,
+/// against linear theory with Frank's a44, b44 (96 to 384 panels): `(I + a44) theta'' + b44
+/// theta' + c44 theta = M sin(sigma t)` with the inertia and the restoring moment (pressure and
+/// weight) about the origin. At 50 steps a period: amplitude +0.211%, +0.855%, -0.267% and phase
+/// -6.5e-4, -4.86e-3, -1.24e-3 rad at 0.45, 0.62 (near resonance) and 0.85 rad/s; held to 1.2%
+/// and 6e-3 rad. Near resonance the amplitude goes as 1 / b44, whose time-domain value is 0.3%
+/// low at the default mesh (`tests/box_frequency_range.rs`), and the second-order step error
+/// adds to it (an analysis window 100 s later: +0.906%, -4.60e-3 rad).
+#[test]
+fn free_roll_response_of_the_box_matches_linear_theory() {
+    let m = RHO * 200.0;
+    let (zg, k) = (-7.0, 7.0);
+    let c44 = RHO * G * (20f64.powi(3) / 12.0 - 200.0 * 5.0) - m * G * zg;
+    let i44 = m * (k * k + zg * zg);
+    for sigma in [0.45, 0.62, 0.85] {
+        let t: Vec<frank::Table> = [24, 48, 96]
+            .iter()
+            .map(|&n| frank::coefficients(&frank::Contour::rectangle(20.0, 10.0, n), sigma, G))
+            .collect();
+        let f = frank::aitken([&t[0], &t[1], &t[2]]);
+        let (a, b) = (RHO * f.0[2][2], RHO * f.1[2][2]);
+        let linear = |moment: f64| {
+            let (kk, d) = (c44 - sigma * sigma * (i44 + a), sigma * b);
+            let den = kk * kk + d * d;
+            (moment * kk / den, -moment * d / den)
+        };
+        let (ls, lc) = linear(1.0);
+        let m0 = 2f64.to_radians() / ls.hypot(lc);
+        let mut c = Config::default();
+        c.section.shape = SectionShape::Box;
+        c.body.mass = m;
+        c.body.inertia = m * k * k;
+        c.body.cog_z = zg;
+        let nt = 50;
+        let x = driven(c, Dof::Roll, sigma, m0, nt, 60.0, 200.0);
+        let q = PI / nt as f64;
+        let l = linear(m0 * q.sin() / q);
+        let (ea, ep) = errors(x, l);
+        println!(
+            "box roll, sigma {sigma} rad/s: amplitude {:.6} rad (linear theory {:.6}, {:+.3}%), phase {:.5} rad (linear theory {:.5}, {ep:+.2e})",
+            x.0.hypot(x.1),
+            l.0.hypot(l.1),
+            100.0 * ea,
+            x.1.atan2(x.0),
+            l.1.atan2(l.0),
+        );
+        assert!(
+            ea.abs() < 1.2e-2 && ep.abs() < 6e-3,
             "sigma {sigma}: {ea} {ep}"
         );
     }
