@@ -91,13 +91,29 @@ fn time_domain(sigma: f64, f0: f64, nt: usize) -> (f64, f64) {
     driven(Config::default(), Dof::Heave, sigma, f0, nt, RAMP, SETTLE)
 }
 
-/// Amplitude and phase of `(x_s, x_c)` against those of `(l_s, l_c)`: the relative amplitude
-/// error and the phase error (rad).
-fn errors((xs, xc): (f64, f64), (ls, lc): (f64, f64)) -> (f64, f64) {
-    (
+/// The first harmonic of a load `f0 sin(sigma t)` held over each of `nt` steps a period at its
+/// value at the step's middle: `sinc(sigma h / 2)` times the sine's, in phase with it.
+fn held(f0: f64, nt: usize) -> f64 {
+    let q = PI / nt as f64;
+    f0 * q.sin() / q
+}
+
+/// The time-domain response `(x_s, x_c)` against linear theory's `(l_s, l_c)`, printed after
+/// `label` in `unit`: the relative amplitude error and the phase error (rad).
+fn compare(label: &str, unit: &str, (xs, xc): (f64, f64), (ls, lc): (f64, f64)) -> (f64, f64) {
+    let (ea, ep) = (
         xs.hypot(xc) / ls.hypot(lc) - 1.0,
         xc.atan2(xs) - lc.atan2(ls),
-    )
+    );
+    println!(
+        "{label}: amplitude {:.6} {unit} (linear theory {:.6}, {:+.3}%), phase {:.5} rad (linear theory {:.5}, {ep:+.2e})",
+        xs.hypot(xc),
+        ls.hypot(lc),
+        100.0 * ea,
+        xc.atan2(xs),
+        lc.atan2(ls),
+    );
+    (ea, ep)
 }
 
 /// The relative amplitude error and the phase error (rad) of the time-domain response at
@@ -107,18 +123,13 @@ fn errors((xs, xc): (f64, f64), (ls, lc): (f64, f64)) -> (f64, f64) {
 fn response_error(sigma: f64, nt: usize) -> (f64, f64) {
     let f0 = force_for_a_tenth_of_a_metre(sigma);
     let x = time_domain(sigma, f0, nt);
-    let q = PI / nt as f64;
-    let l = linear(sigma, f0 * q.sin() / q);
-    let (ea, ep) = errors(x, l);
-    println!(
-        "sigma {sigma} rad/s, {nt} steps a period: amplitude {:.6} m (linear theory {:.6}, {:+.3}%), phase {:.5} rad (linear theory {:.5}, {ep:+.2e})",
-        x.0.hypot(x.1),
-        l.0.hypot(l.1),
-        100.0 * ea,
-        x.1.atan2(x.0),
-        l.1.atan2(l.0),
-    );
-    (ea, ep)
+    let l = linear(sigma, held(f0, nt));
+    compare(
+        &format!("sigma {sigma} rad/s, {nt} steps a period"),
+        "m",
+        x,
+        l,
+    )
 }
 
 /// Below the natural frequency (about 0.88 rad/s) and near it, at 50 steps a period: the
@@ -194,17 +205,8 @@ fn free_roll_response_of_the_box_matches_linear_theory() {
         c.body.cog_z = zg;
         let nt = 50;
         let x = driven(c, Dof::Roll, sigma, m0, nt, 60.0, 200.0);
-        let q = PI / nt as f64;
-        let l = linear(m0 * q.sin() / q);
-        let (ea, ep) = errors(x, l);
-        println!(
-            "box roll, sigma {sigma} rad/s: amplitude {:.6} rad (linear theory {:.6}, {:+.3}%), phase {:.5} rad (linear theory {:.5}, {ep:+.2e})",
-            x.0.hypot(x.1),
-            l.0.hypot(l.1),
-            100.0 * ea,
-            x.1.atan2(x.0),
-            l.1.atan2(l.0),
-        );
+        let l = linear(held(m0, nt));
+        let (ea, ep) = compare(&format!("box roll, sigma {sigma} rad/s"), "rad", x, l);
         assert!(
             ea.abs() < 1.2e-2 && ep.abs() < 6e-3,
             "sigma {sigma}: {ea} {ep}"
