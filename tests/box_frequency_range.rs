@@ -16,21 +16,16 @@ mod ursell;
 
 use accpot::demo::reference;
 use accpot::{Dof, SectionShape};
+use frank::{Contour, Table};
 
 const G: f64 = 9.81;
 const RHO: f64 = 1025.0;
 const BEAM: f64 = 20.0;
 const DRAFT: f64 = 10.0;
 
-use frank::{Table, aitken};
-
 /// Frank's coefficients of the box at `sigma`, extrapolated from 4 n, 8 n and 16 n panels.
 fn frank_box(sigma: f64, n: usize) -> Table {
-    let t: Vec<Table> = [n, 2 * n, 4 * n]
-        .iter()
-        .map(|&m| frank::coefficients(&frank::Contour::rectangle(BEAM, DRAFT, m), sigma, G))
-        .collect();
-    aitken([&t[0], &t[1], &t[2]])
+    frank::refined(sigma, G, |k| Contour::rectangle(BEAM, DRAFT, k * n))
 }
 
 /// The Green function's free-surface condition, and Frank's method against Ursell (the
@@ -50,11 +45,8 @@ fn frank_matches_ursell_and_the_reference() {
         assert!(residual < 1e-7, "{residual}");
     }
     for sigma in [0.8, 1.6] {
-        let t: Vec<Table> = [128, 256, 512]
-            .iter()
-            .map(|&n| frank::coefficients(&frank::Contour::semicircle(10.0, n), sigma, G))
-            .collect();
-        let f = aitken([&t[0], &t[1], &t[2]]);
+        let t = frank::meshes(sigma, G, |k| Contour::semicircle(10.0, 128 * k));
+        let (f, finest) = (frank::aitken([&t[0], &t[1], &t[2]]), &t[2]);
         for (i, (a_u, b_u)) in [
             (0, ursell::sway(10.0, sigma, G, 32)),
             (1, ursell::heave(10.0, sigma, G, 32)),
@@ -64,8 +56,8 @@ fn frank_matches_ursell_and_the_reference() {
                 "semicircle sigma {sigma} {i}{i}: a {:.5} (Ursell {a_u:.5}, {ea:+.2e}), b {:.5} (Ursell {b_u:.5}, {eb:+.2e}); 512 panels {:+.2e}, {:+.2e}",
                 f.0[i][i],
                 f.1[i][i],
-                t[2].0[i][i] / a_u - 1.0,
-                t[2].1[i][i] / b_u - 1.0
+                finest.0[i][i] / a_u - 1.0,
+                finest.1[i][i] / b_u - 1.0
             );
             assert!(ea.abs() < 3e-4 && eb.abs() < 3e-4, "{ea} {eb}");
         }
@@ -108,18 +100,15 @@ fn time_domain(dof: Dof, sigma: f64, body_panels: Option<usize>) -> Table {
     forced::column(&c, dof, RHO)
 }
 
-/// The scale of the non-dimensional coefficients (docs/conventions.md): `rho A B^n`, n the
-/// number of roll indices, and for the damping also `sqrt(B / 2g)`.
+/// The box's non-dimensional scale ([`frank::scale`]).
 fn scale(i: usize, j: usize) -> (f64, f64) {
-    let n = i32::from(i == 2) + i32::from(j == 2);
-    let s = BEAM * DRAFT * BEAM.powi(n);
-    (s, s / (BEAM / (2.0 * G)).sqrt())
+    frank::scale(BEAM * DRAFT, BEAM, G, i, j)
 }
 
 /// The time-domain box at `sigmas` against Frank: every coefficient not zero by symmetry within
 /// 1% plus 2e-4 of its non-dimensional value (relative where the coefficient is large, absolute
-/// where it is small); the largest share of that bound used.
-fn against_frank(sigmas: &[f64]) -> f64 {
+/// where it is small); prints the largest share of that bound used.
+fn against_frank(sigmas: &[f64]) {
     let mut worst: f64 = 0.0;
     for &sigma in sigmas {
         let f = frank_box(sigma, 24);
@@ -129,7 +118,6 @@ fn against_frank(sigmas: &[f64]) -> f64 {
         }
     }
     println!("largest share of the bound {worst:.2}");
-    worst
 }
 
 /// Below the box's first irregular frequency (1.30 rad/s): sigma = 0.5, 0.8, 1.1 rad/s, KB/2 =

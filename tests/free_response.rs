@@ -31,14 +31,25 @@ fn mass() -> f64 {
     0.5 * PI * RADIUS * RADIUS
 }
 
-/// Linear theory: `(m + a) x'' + b x' + c x = f sin(sigma t)` with Ursell's a(sigma), b(sigma),
-/// c = rho g B, in steady state: x = X_s sin(sigma t) + X_c cos(sigma t); (X_s, X_c).
-fn linear(sigma: f64, f: f64) -> (f64, f64) {
-    let (a, b) = ursell::heave(RADIUS, sigma, G, 32);
-    let k = RHO * (G * 2.0 * RADIUS - sigma * sigma * (mass() + a));
-    let d = RHO * sigma * b;
+/// The steady state of `inertia x'' + damping x' + stiffness x = f sin(sigma t)`:
+/// x = X_s sin(sigma t) + X_c cos(sigma t); (X_s, X_c).
+fn steady(stiffness: f64, inertia: f64, damping: f64, sigma: f64, f: f64) -> (f64, f64) {
+    let (k, d) = (stiffness - sigma * sigma * inertia, sigma * damping);
     let den = k * k + d * d;
     (f * k / den, -f * d / den)
+}
+
+/// Linear theory for the semicircle's heave: [`steady`] with m + a(sigma), b(sigma) from
+/// Ursell and c = rho g B.
+fn linear(sigma: f64, f: f64) -> (f64, f64) {
+    let (a, b) = ursell::heave(RADIUS, sigma, G, 32);
+    steady(
+        RHO * G * 2.0 * RADIUS,
+        RHO * (mass() + a),
+        RHO * b,
+        sigma,
+        f,
+    )
 }
 
 /// The force amplitude that moves the body by 0.1 m at `sigma` in linear theory.
@@ -185,17 +196,9 @@ fn free_roll_response_of_the_box_matches_linear_theory() {
     let c44 = RHO * G * (20f64.powi(3) / 12.0 - 200.0 * 5.0) - m * G * zg;
     let i44 = m * (k * k + zg * zg);
     for sigma in [0.45, 0.62, 0.85] {
-        let t: Vec<frank::Table> = [24, 48, 96]
-            .iter()
-            .map(|&n| frank::coefficients(&frank::Contour::rectangle(20.0, 10.0, n), sigma, G))
-            .collect();
-        let f = frank::aitken([&t[0], &t[1], &t[2]]);
+        let f = frank::refined(sigma, G, |k| frank::Contour::rectangle(20.0, 10.0, 24 * k));
         let (a, b) = (RHO * f.0[2][2], RHO * f.1[2][2]);
-        let linear = |moment: f64| {
-            let (kk, d) = (c44 - sigma * sigma * (i44 + a), sigma * b);
-            let den = kk * kk + d * d;
-            (moment * kk / den, -moment * d / den)
-        };
+        let linear = |moment: f64| steady(c44, i44 + a, b, sigma, moment);
         let (ls, lc) = linear(1.0);
         let m0 = 2f64.to_radians() / ls.hypot(lc);
         let mut c = Config::default();

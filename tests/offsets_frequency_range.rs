@@ -13,7 +13,7 @@ mod forced;
 mod frank;
 
 use accpot::{Dof, SectionShape};
-use frank::{Table, aitken};
+use frank::Table;
 
 const G: f64 = 9.81;
 const RHO: f64 = 1025.0;
@@ -52,21 +52,10 @@ fn area() -> f64 {
     0.5 * twice.abs()
 }
 
-/// The scale of the non-dimensional coefficients (docs/conventions.md).
-fn scale(i: usize, j: usize) -> (f64, f64) {
-    let n = i32::from(i == 2) + i32::from(j == 2);
-    let s = area() * BEAM.powi(n);
-    (s, s / (BEAM / (2.0 * G)).sqrt())
-}
-
 /// Frank's coefficients at `sigma`, extrapolated from panels no longer than `h`, `h/2`, `h/4`.
 fn frank_hull(sigma: f64, h: f64) -> Table {
     let v = wetted_vertices();
-    let t: Vec<Table> = [h, 0.5 * h, 0.25 * h]
-        .iter()
-        .map(|&s| frank::coefficients(&frank::Contour::polyline(&v, s), sigma, G))
-        .collect();
-    aitken([&t[0], &t[1], &t[2]])
+    frank::refined(sigma, G, |k| frank::Contour::polyline(&v, h / k as f64))
 }
 
 /// The time-domain column of `dof` at `sigma` with `body_panels` on the contour.
@@ -97,6 +86,8 @@ fn frank_converges_on_the_hull() {
 /// 1.33%, b24 at 0.6 rad/s where b'24 is 2.9e-3; added masses within 0.60%).
 #[test]
 fn offsets_hull_over_a_range_of_frequencies_matches_frank() {
+    let area = area();
+    let scale = |i, j| frank::scale(area, BEAM, G, i, j);
     let mut worst: f64 = 0.0;
     for sigma in [0.6, 0.9, 1.2] {
         let f = frank_hull(sigma, 0.4);

@@ -297,6 +297,27 @@ pub fn coefficients(contour: &Contour, sigma: f64, g: f64) -> Table {
 /// Added mass and damping over rho, as [`coefficients`] gives them.
 pub type Table = ([[f64; 3]; 3], [[f64; 3]; 3]);
 
+/// The coefficients at `sigma` on the meshes `contour(1)`, `contour(2)` and `contour(4)`, each
+/// twice as fine as the last.
+pub fn meshes(sigma: f64, g: f64, contour: impl Fn(usize) -> Contour) -> [Table; 3] {
+    [1, 2, 4].map(|k| coefficients(&contour(k), sigma, g))
+}
+
+/// The coefficients at `sigma` extrapolated ([`aitken`]) from [`meshes`].
+pub fn refined(sigma: f64, g: f64, contour: impl Fn(usize) -> Contour) -> Table {
+    let t = meshes(sigma, g, contour);
+    aitken([&t[0], &t[1], &t[2]])
+}
+
+/// The scale of the non-dimensional coefficients (docs/conventions.md) of a section of
+/// submerged area `area` and waterline beam `beam`: `A B^n` (over rho), n the number of roll
+/// indices among `i`, `j`, for the added mass; that over `sqrt(B / 2g)` for the damping.
+pub fn scale(area: f64, beam: f64, g: f64, i: usize, j: usize) -> (f64, f64) {
+    let n = i32::from(i == 2) + i32::from(j == 2);
+    let s = area * beam.powi(n);
+    (s, s / (beam / (2.0 * g)).sqrt())
+}
+
 /// Aitken's extrapolation of three meshes, each twice as fine as the last: the limit of a
 /// sequence converging monotonically at an unknown order; where the differences do not shrink
 /// with one sign by at least 0.7 (two error terms of different orders competing, or an order
